@@ -1,0 +1,39 @@
+"""lkbench: a lane-keeping benchmark for deep RL, after El Sallab et al. (2016).
+
+Importing lkbench registers one gymnasium id per bundled scenario,
+``lkbench/<Scenario>-v0`` (e.g. ``lkbench/Racetrack-v0``); registering twice is safe.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+#: Version suffix of every registered id; bump on any change of dynamics,
+#: reward or observation.
+ENV_VERSION = 0
+
+
+def env_id(scenario_name: str) -> str:
+    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v0."""
+    camel = "".join(part.capitalize() for part in scenario_name.split("-"))
+    return f"lkbench/{camel}-v{ENV_VERSION}"
+
+
+def register_envs() -> list[str]:
+    """Register every bundled scenario with gymnasium; return the ids."""
+    import gymnasium as gym
+
+    from lkbench.scenario import bundled_names
+
+    ids = []
+    for name in bundled_names():
+        eid = env_id(name)
+        if eid not in gym.registry:
+            gym.register(
+                id=eid, entry_point="lkbench.env:LaneKeepingEnv", kwargs={"scenario": name}
+            )
+        ids.append(eid)
+    return ids
+
+
+register_envs()

@@ -1,0 +1,25 @@
+"""Simulator backends: each turns a Scenario into a running simulation of a Track.
+
+Backends are imported lazily by name, so that ``import lkbench`` never loads a
+simulator it does not use.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+from lkbench.backends.base import Backend
+from lkbench.registry import lookup
+from lkbench.scenario import Scenario
+
+#: Backend name -> "module:class", imported on first use.
+BACKENDS: dict[str, str] = {
+    "highway": "lkbench.backends.highway:HighwayBackend",
+}
+
+
+def make_backend(scenario: Scenario) -> Backend:
+    """Instantiate the backend a scenario names."""
+    target = lookup(BACKENDS, scenario.backend, "backend")
+    module, cls = target.split(":")
+    return getattr(import_module(module), cls)(scenario)

@@ -1,0 +1,41 @@
+"""The protocol every simulator backend implements.
+
+A backend knows its simulator and nothing of SCR: it reports the ego's pose and
+velocity, the opponents' positions and the collisions so far; the SCR adapter does
+the geometry. The ego is always moved by :class:`lkbench.dynamics.VehicleModel`.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from lkbench.scr import EgoReading
+from lkbench.track import Track
+
+
+class Backend(Protocol):
+    """A running simulation of one scenario."""
+
+    track: Track
+    """The closed track the ego drives, in the simulator's world coordinates."""
+
+    def reset(self, rng: np.random.Generator) -> None:
+        """Start a new episode; all randomness (opponent placement...) from ``rng``."""
+
+    def step(self, steer: float, accel: float, brake: float) -> None:
+        """Hold the SCR action for one policy step (several physics steps)."""
+
+    def ego(self) -> EgoReading:
+        """The ego's pose, velocity, gear and rpm now."""
+
+    def opponents(self) -> list[tuple[float, float]]:
+        """Positions (x, y) of the opponents' centres now."""
+
+    @property
+    def collisions(self) -> int:
+        """Contacts between the ego and an opponent since reset (SCR's damage)."""
+
+    def close(self) -> None:
+        """Release the simulator."""

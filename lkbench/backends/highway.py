@@ -1,0 +1,200 @@
+"""highway-env backend: highway-env's road, IDM opponents, collisions and loop.
+
+The ego is a highway-env ``Vehicle`` whose ``step`` integrates lkbench's vehicle model
+(grip limit, engine, brakes) instead of highway-env's limitless kinematics. None of
+highway-env's observation or action types are used: the env computes the SCR state
+from the Track, which is ~100x cheaper than highway-env's OccupancyGrid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from highway_env.road.road import Road
+from highway_env.vehicle.behavior import IDMVehicle
+from highway_env.vehicle.kinematics import Vehicle
+
+from lkbench.dynamics import VehicleModel, VehicleState
+from lkbench.roads import HIGHWAY_ROADS, HighwayRoad, RoadTrack, track_from_road
+from lkbench.scenario import Scenario
+from lkbench.scr import EgoReading
+
+#: Opponents are not placed closer than this to the ego's start (m of arc length).
+START_CLEARANCE = 15.0
+
+
+class EgoVehicle(Vehicle):
+    """The ego inside highway-env: moved by lkbench's VehicleModel.
+
+    highway-env finds a vehicle's lane by testing every lane of the network on every
+    physics step; the ego instead derives its lane from the Track, and only when an
+    opponent asks for it (IDM's lane-change model does, rarely).
+    """
+
+    def __init__(
+        self,
+        road: Road,
+        road_track: RoadTrack,
+        lane_width: float,
+        model: VehicleModel,
+        state: VehicleState,
+    ) -> None:
+        self._road_track = road_track
+        self._lane_width = lane_width
+        self._hint = 0
+        super().__init__(road, [state.x, state.y], state.yaw, state.speed)
+        self.model = model
+        self.state = state
+        self.controls = (0.0, 0.0, 0.0)
+
+    @property
+    def lane_index(self):  # type: ignore[override]
+        track = self._road_track.track
+        proj = track.project(self.position[0], self.position[1], self._hint)
+        self._hint = proj.index
+        edge = self._road_track.edge_of_point[proj.index]
+        n = len(self.road.network.graph[edge[0]][edge[1]])
+        lane = int((proj.r + proj.half_width) // self._lane_width)
+        return edge[0], edge[1], min(max(lane, 0), n - 1)
+
+    @lane_index.setter
+    def lane_index(self, _value) -> None:
+        """highway-env's constructors assign the lane; the ego derives it instead."""
+
+    @property
+    def lane(self):  # type: ignore[override]
+        return self.road.network.get_lane(self.lane_index)
+
+    @lane.setter
+    def lane(self, _value) -> None:
+        """See ``lane_index``."""
+
+    def act(self, action: dict | str | None = None) -> None:
+        """The backend sets ``controls``; highway-env's act() has nothing to add."""
+
+    def step(self, dt: float) -> None:
+        st = self.state
+        self.model.step(st, *self.controls, dt)
+        if self.impact is not None:  # highway-env's collision response
+            st.x += float(self.impact[0])
+            st.y += float(self.impact[1])
+            self.impact = None
+        self.position = np.array((st.x, st.y))
+        self.heading = st.yaw
+        self.speed = st.speed
+
+
+class LappingIDMVehicle(IDMVehicle):
+    """highway-env's IDMVehicle, finding its lane among the lanes it can be on.
+
+    highway-env's ``get_closest_lane_index`` measures every lane of the network on
+    every physics step (78% of a racetrack step with one opponent). A vehicle that
+    follows the road is always on its current edge or the next one, so only those
+    lanes are measured, with the same distance; the choice is the same.
+    """
+
+    def on_state_update(self) -> None:
+        graph = self.road.network.graph
+        _from, _to, _ = self.lane_index
+        best, best_d = None, math.inf
+        for a, b in ((_from, _to), *((_to, nxt) for nxt in graph[_to])):
+            for i, lane in enumerate(graph[a][b]):
+                d = lane.distance_with_heading(self.position, self.heading)
+                if d < best_d:
+                    best, best_d = (a, b, i), d
+        self.lane_index = best
+        self.lane = graph[best[0]][best[1]][best[2]]
+
+
+class HighwayBackend:
+    """A scenario on a highway-env road with IDM opponents."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+        self.road_def: HighwayRoad = HIGHWAY_ROADS[scenario.track.road](scenario.track.lanes)
+        self.road_track = track_from_road(self.road_def)
+        self.track = self.road_track.track
+        self.model = VehicleModel(scenario.vehicle)
+        ep = scenario.episode
+        self.substeps = ep.simulation_frequency // ep.policy_frequency
+        self.sim_dt = 1.0 / ep.simulation_frequency
+        self.policy_dt = ep.policy_dt
+        self.road: Road | None = None
+        self.ego_vehicle: EgoVehicle | None = None
+        self._opponents: list[LappingIDMVehicle] = []
+        self._collisions = 0
+        self._in_contact = False
+
+    @property
+    def collisions(self) -> int:
+        return self._collisions
+
+    def reset(self, rng: np.random.Generator) -> None:
+        sc = self.scenario
+        road = Road(network=self.road_def.network, np_random=rng, record_history=False)
+        x, y, yaw = self.track.pose_at(sc.ego.start, self._lane_offset(sc.ego.start, sc.ego.lane))
+        state = VehicleState(x, y, yaw, sc.ego.speed)
+        self.model.step(state, 0.0, 0.0, 0.0, 0.0)  # sets gear and rpm
+        ego = EgoVehicle(road, self.road_track, self.road_def.lane_width, self.model, state)
+        road.vehicles.append(ego)
+        self._opponents = [self._place_opponent(road, rng) for _ in range(sc.opponents.count)]
+        road.vehicles.extend(self._opponents)
+        self.road, self.ego_vehicle = road, ego
+        self._collisions, self._in_contact = 0, False
+
+    def _lane_offset(self, s: float, lane: int) -> float:
+        half = self.track.widths[self.track.index_at(s)] / 2.0
+        return -half + (lane + 0.5) * self.road_def.lane_width
+
+    def _place_opponent(self, road: Road, rng: np.random.Generator) -> LappingIDMVehicle:
+        sc = self.scenario
+        length = self.track.length
+        gap = rng.uniform(START_CLEARANCE, max(START_CLEARANCE, length - START_CLEARANCE))
+        s = (sc.ego.start + gap) % length
+        lane_id = int(rng.integers(self.road_def.lane_count))
+        x, y, _ = self.track.pose_at(s, self._lane_offset(s, lane_id))
+        edge = self.road_track.edge_of_point[self.track.index_at(s)]
+        lane_index = (edge[0], edge[1], lane_id)
+        lane = road.network.get_lane(lane_index)
+        longitudinal = lane.local_coordinates(np.array((x, y)))[0]
+        speed = float(rng.uniform(sc.opponents.min_speed, sc.opponents.max_speed))
+        vehicle = LappingIDMVehicle.make_on_lane(road, lane_index, longitudinal, speed)
+        vehicle.target_speed = speed
+        return vehicle
+
+    def step(self, steer: float, accel: float, brake: float) -> None:
+        road, ego = self.road, self.ego_vehicle
+        ego.controls = (steer, accel, brake)
+        for _ in range(self.substeps):
+            road.act()
+            road.step(self.sim_dt)
+            # highway-env stops crashed vehicles for good; TORCS cars drive on with
+            # damage. Count each contact once, then let traffic flow again.
+            if ego.crashed:
+                if not self._in_contact:
+                    self._collisions += 1
+                self._in_contact = True
+            else:
+                self._in_contact = False
+            for vehicle in road.vehicles:
+                vehicle.crashed = False
+
+    def ego(self) -> EgoReading:
+        st = self.ego_vehicle.state
+        return EgoReading(
+            st.x,
+            st.y,
+            st.yaw,
+            st.speed * math.cos(st.yaw),
+            st.speed * math.sin(st.yaw),
+            st.gear,
+            st.rpm,
+        )
+
+    def opponents(self) -> list[tuple[float, float]]:
+        return [(float(v.position[0]), float(v.position[1])) for v in self._opponents]
+
+    def close(self) -> None:
+        self.road = None
+        self.ego_vehicle = None

@@ -1,0 +1,107 @@
+"""LaneKeepingEnv: a gymnasium env over any backend, seen through the SCR adapter.
+
+The action is SCR's (steer, accel, brake) for every backend and scenario:
+``Box(low=[-1, 0, 0], high=[1, 1, 1])``, steer +1 = full left. The observation is a
+named feature set of the SCR state; ``info["scr"]`` carries the whole SCRState every
+step and ``info["termination"]`` names the cause of the episode's end (None before).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench import scenario as scenario_io
+from lkbench.backends import make_backend
+from lkbench.rewards import DEFAULT_REWARD, reward_function
+from lkbench.scenario import Scenario
+from lkbench.scr import DEFAULT_BEAMS_DEG, DEFAULT_FEATURES, SCRAdapter, SCRState, feature_set
+from lkbench.termination import OUT_OF_TRACK, TIME_LIMIT
+from lkbench.termination import termination as termination_scheme
+
+ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
+ACTION_HIGH = np.array([1.0, 1.0, 1.0], dtype=np.float32)
+
+
+class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Drive a scenario's track; reward, termination and observation by name."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenario: str | Path | Scenario = "racetrack",
+        termination: str = "none",
+        features: str = DEFAULT_FEATURES,
+        reward: str = DEFAULT_REWARD,
+        noisy: bool = False,
+        max_steps: int | None = None,
+        stuck_grace_steps: int | None = None,
+        stuck_speed_kmh: float | None = None,
+        beams_deg: Sequence[float] = DEFAULT_BEAMS_DEG,
+    ) -> None:
+        """Build the env; names are checked here, so a typo fails before any episode.
+
+        ``max_steps`` overrides the scenario's step limit; the stuck numbers override
+        the scheme's grace period and speed threshold.
+        """
+        self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
+        self.termination = termination_scheme(termination).with_options(
+            stuck_grace_steps, stuck_speed_kmh
+        )
+        self.features = feature_set(features)
+        self.reward_fn = reward_function(reward)
+        self.max_steps = max_steps or self.scenario.episode.max_steps
+        self.backend = make_backend(self.scenario)
+        self.track = self.backend.track
+        self.adapter = SCRAdapter(self.track, tuple(beams_deg), noisy)
+        self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
+        self.observation_space = gym.spaces.Box(
+            -np.inf, np.inf, shape=(self.features.size,), dtype=np.float32
+        )
+        self._steps = 0
+        self.state: SCRState | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.backend.reset(self.np_random)
+        self.adapter.rng = self.np_random
+        self.state = self.adapter.reset(self.backend.ego(), self.backend.opponents())
+        self._steps = 0
+        return self.features.encode(self.state), {"scr": self.state, "termination": None}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (3,):
+            raise ValueError(f"action must be (steer, accel, brake), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or infinity at step {self._steps}: {a}")
+        a = np.clip(a, ACTION_LOW, ACTION_HIGH)
+        self.backend.step(float(a[0]), float(a[1]), float(a[2]))
+        self._steps += 1
+        state = self.adapter.read(
+            self.backend.ego(),
+            self.backend.opponents(),
+            self.scenario.episode.policy_dt,
+            float(self.backend.collisions),
+        )
+        self.state = state
+        reward = self.reward_fn(state, a)
+        cause = self.termination.cause(state, self._steps)
+        terminated = cause is not None
+        if cause == OUT_OF_TRACK:
+            reward = self.termination.out_of_track_reward
+        truncated = not terminated and self._steps >= self.max_steps
+        if truncated:
+            cause = TIME_LIMIT
+        info = {"scr": state, "termination": cause}
+        return self.features.encode(state), float(reward), terminated, truncated, info
+
+    def close(self) -> None:
+        self.backend.close()

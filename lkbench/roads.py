@@ -1,0 +1,223 @@
+"""highway-env road networks by name, and the Track built from any of them.
+
+highway-env's racetracks are built by methods of its env classes that only read
+``self.config`` and ``self.np_random``; calling them on a small namespace gives the
+exact shipped road without constructing (and paying for) a highway-env env.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+from highway_env.road.lane import AbstractLane, CircularLane, LineType, SineLane
+from highway_env.road.road import RoadNetwork
+
+from lkbench.track import Track
+
+EdgeKey = tuple[str, str]
+
+
+@dataclass(frozen=True)
+class HighwayRoad:
+    """A closed highway-env road network and the loop of edges that forms the lap."""
+
+    network: RoadNetwork
+    loop: tuple[EdgeKey, ...]
+    lane_count: int
+    lane_width: float
+
+
+def _from_racetrack_env(env_cls: type, **config: object) -> RoadNetwork:
+    full = env_cls.default_config()
+    full.update(config)
+    shim = SimpleNamespace(config=full, np_random=np.random.default_rng(0))
+    env_cls._make_road(shim)
+    return shim.road.network
+
+
+def _loop_of(network: RoadNetwork) -> tuple[EdgeKey, ...]:
+    """Follow the first successor of every node from the first node back to it."""
+    start = next(iter(network.graph))
+    loop, node = [], start
+    while True:
+        nxt = next(iter(network.graph[node]))
+        loop.append((node, nxt))
+        node = nxt
+        if node == start:
+            return tuple(loop)
+        if len(loop) > len(network.graph):
+            raise ValueError("the road network does not close into a loop")
+
+
+def racetrack(lanes: int | None) -> HighwayRoad:
+    from highway_env.envs.racetrack_env import RacetrackEnv
+
+    _fixed_lanes("racetrack", lanes, 2)
+    net = _from_racetrack_env(RacetrackEnv)
+    return HighwayRoad(net, _loop_of(net), 2, 5.0)
+
+
+def racetrack_large(lanes: int | None) -> HighwayRoad:
+    from highway_env.envs.racetrack_env import RacetrackEnvLarge
+
+    _fixed_lanes("racetrack-large", lanes, 3)
+    net = _from_racetrack_env(RacetrackEnvLarge)
+    return HighwayRoad(net, _loop_of(net), 3, 5.0)
+
+
+def racetrack_oval(lanes: int | None) -> HighwayRoad:
+    from highway_env.envs.racetrack_env import RacetrackEnvOval
+
+    n = 3 if lanes is None else lanes
+    net = _from_racetrack_env(RacetrackEnvOval, no_lanes=n, length=100)
+    return HighwayRoad(net, _loop_of(net), n, 5.0)
+
+
+def lane_keeping_loop(lanes: int | None) -> HighwayRoad:
+    """A closed loop with sine-like curves: two wavy straights joined by half circles.
+
+    The wavy straights (a cosine dip of 8 m, one period per 100 m, tangent to the half
+    circles at both ends) make the car steer on every metre, as highway-env's
+    lane-keeping-v0 does, while the half circles (radius 40 m) close the loop.
+    """
+    n = 2 if lanes is None else lanes
+    width, length, radius = 4.0, 200.0, 40.0
+    amplitude, pulsation = 4.0, 2 * math.pi / 100.0
+    net = RoadNetwork()
+    for k in range(n):
+        lat = k * width
+        lines = _line_types(k, n)
+        net.add_lane(
+            "a",
+            "b",
+            SineLane(
+                [0, lat - amplitude],
+                [length, lat - amplitude],
+                amplitude,
+                pulsation,
+                math.pi / 2,
+                width,
+                lines,
+            ),
+        )
+        net.add_lane(
+            "b",
+            "c",
+            CircularLane(
+                [length, radius],
+                radius - lat,
+                -math.pi / 2,
+                math.pi / 2,
+                clockwise=True,
+                width=width,
+                line_types=lines,
+            ),
+        )
+        net.add_lane(
+            "c",
+            "d",
+            SineLane(
+                [length, 2 * radius - lat + amplitude],
+                [0, 2 * radius - lat + amplitude],
+                amplitude,
+                pulsation,
+                math.pi / 2,
+                width,
+                lines,
+            ),
+        )
+        net.add_lane(
+            "d",
+            "a",
+            CircularLane(
+                [0, radius],
+                radius - lat,
+                math.pi / 2,
+                3 * math.pi / 2,
+                clockwise=True,
+                width=width,
+                line_types=lines,
+            ),
+        )
+    return HighwayRoad(net, _loop_of(net), n, width)
+
+
+def _line_types(k: int, n: int) -> tuple[LineType, LineType]:
+    right = LineType.CONTINUOUS if k == 0 else LineType.STRIPED
+    left = LineType.CONTINUOUS if k == n - 1 else LineType.NONE
+    return right, left
+
+
+def _fixed_lanes(name: str, lanes: int | None, fixed: int) -> None:
+    if lanes is not None and lanes != fixed:
+        raise ValueError(f"highway-env road {name!r} has {fixed} lanes, not {lanes}")
+
+
+#: Named highway-env roads: name -> builder(lanes or None for the road's default).
+HIGHWAY_ROADS: dict[str, Callable[[int | None], HighwayRoad]] = {
+    "racetrack": racetrack,
+    "racetrack-large": racetrack_large,
+    "racetrack-oval": racetrack_oval,
+    "lane-keeping": lane_keeping_loop,
+}
+
+
+@dataclass(frozen=True)
+class RoadTrack:
+    """A Track together with, per centerline point, the highway-env edge it lies on."""
+
+    track: Track
+    edge_of_point: tuple[EdgeKey, ...]
+
+
+def track_from_road(road: HighwayRoad, sample_step: float = 0.5) -> RoadTrack:
+    """The Track of a road: the midline between its outermost lane edges.
+
+    The right edge is lane 0 at lateral -w/2, the left edge is the last lane at +w/2
+    (highway-env's lateral axis points left in mathematical coordinates). Lanes of one
+    edge may differ slightly in length and phase (highway-env's racetrack does), so
+    both edges are sampled at the same fraction of their lengths; samples that would
+    step backwards where consecutive lanes overlap are dropped.
+    """
+    points, widths, edges = [], [], []
+    for key in road.loop:
+        lanes = road.network.graph[key[0]][key[1]]
+        inner, outer = lanes[0], lanes[-1]
+        n = max(2, math.ceil(max(inner.length, outer.length) / sample_step))
+        for t in np.arange(n) / n:
+            right = _edge_point(inner, t, -1)
+            left = _edge_point(outer, t, +1)
+            mid = (right + left) / 2.0
+            heading = inner.heading_at(t * inner.length)
+            if points and _behind(points[-1], mid, heading):
+                continue
+            points.append(mid)
+            widths.append(float(np.linalg.norm(left - right)))
+            edges.append(key)
+    # Where the last lane overshoots the start line, drop its samples past the start.
+    while len(points) > 2 and _behind(points[-1], points[0], road_heading(road, 0.0)):
+        points.pop()
+        widths.pop()
+        edges.pop()
+    track = Track(np.array(points), np.array(widths))
+    return RoadTrack(track, tuple(edges[i] for i in track.source_index))
+
+
+def road_heading(road: HighwayRoad, fraction: float) -> float:
+    """Heading of lane 0 of the first edge at a fraction of its length."""
+    lane = road.network.graph[road.loop[0][0]][road.loop[0][1]][0]
+    return float(lane.heading_at(fraction * lane.length))
+
+
+def _edge_point(lane: AbstractLane, fraction: float, side: int) -> np.ndarray:
+    s = fraction * lane.length
+    return np.asarray(lane.position(s, side * lane.width_at(s) / 2.0), dtype=float)
+
+
+def _behind(last: np.ndarray, point: np.ndarray, heading: float) -> bool:
+    d = point - last
+    return d[0] * math.cos(heading) + d[1] * math.sin(heading) < 0.05

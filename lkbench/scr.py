@@ -1,0 +1,289 @@
+"""The SCR adapter: (Track, ego, opponents) -> SCRState, and SCRState -> observations.
+
+Names, units and signs follow the SCR championship manual (see ``shared/SCR.md``):
+
+- ``angle``: track tangent minus car yaw, radians in [-pi, pi); positive when the car
+  points to the RIGHT of the track axis.
+- ``trackPos``: lateral offset over half the road width; +1 on the LEFT edge, -1 on the
+  RIGHT edge.
+- ``speedX``/``speedY``: velocity along the car's axis / to its left, km/h.
+- ``track``: 19 rangefinders to the road edge, metres, capped at 200, all -1 while
+  |trackPos| > 1. Beam angles are relative to the car axis, positive to the LEFT
+  (counter-clockwise, the sign of steer); the default is -90..+90 in 10 degree steps,
+  so ``track[0]`` looks right, ``track[9]`` straight ahead, ``track[18]`` left.
+- ``opponents``: 36 sectors of 10 degrees, sector k covering relative bearings
+  [-180 + 10k, -170 + 10k) (positive to the left); centre-to-centre distance to the
+  closest opponent, 200 when none within 200 m.
+- ``laps``: completed laps, each one a whole track length of net forward progress
+  since the episode started (starts need not be on the start line); ``distRaced`` is
+  that net progress in metres (negative after driving backwards from the start).
+- ``damage``: lkbench counts collisions (one point per contact with an opponent).
+- Not simulated, hence omitted: focus, fuel, racePos, z, speedZ (always 0 on flat
+  roads), wheelSpinVel (derived from speed where a feature set needs it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lkbench.registry import lookup
+from lkbench.track import Track, wrap_angle
+
+#: Rangefinder and opponent sensor range (metres), as SCR.
+SENSOR_RANGE = 200.0
+#: SCR's default beam angles (degrees, positive to the left of the car axis).
+DEFAULT_BEAMS_DEG = tuple(float(a) for a in range(-90, 91, 10))
+#: Relative noise (standard deviation over value) with SCR's ``-noisy`` flag.
+TRACK_NOISE = 0.10
+OPPONENT_NOISE = 0.02
+#: Wheel radius (m) used to express speed as wheel spin for the scr29 feature set.
+WHEEL_RADIUS = 0.3
+KMH = 3.6
+
+
+@dataclass(slots=True)
+class SCRState:
+    """One reading of the SCR sensors, with SCR's field names (see module docstring)."""
+
+    angle: float
+    trackPos: float
+    speedX: float
+    speedY: float
+    track: np.ndarray
+    opponents: np.ndarray
+    distFromStart: float
+    distRaced: float
+    laps: int
+    curLapTime: float
+    lastLapTime: float
+    damage: float
+    gear: int
+    rpm: float
+    # lkbench extras, for metrics and plots (never in an observation by default).
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    curvature: float = 0.0
+    """Signed curvature of the track at distFromStart (1/m, positive to the left)."""
+    on_curve: bool = False
+    """Whether distFromStart lies on a curve (the straight/curve label of the Track)."""
+
+    def as_dict(self) -> dict[str, object]:
+        return {name: _plain(getattr(self, name)) for name in self.__slots__}
+
+
+def _plain(value: object) -> object:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
+@dataclass(frozen=True)
+class EgoReading:
+    """What a backend reports of the ego after a step (world frame, SI units)."""
+
+    x: float
+    y: float
+    yaw: float
+    vx: float
+    vy: float
+    gear: int = 0
+    rpm: float = 0.0
+
+
+@dataclass
+class _LapState:
+    hint: int = 0
+    s: float = 0.0
+    progress: float = 0.0
+    """Net arc length driven along the axis since reset (negative when reversing)."""
+    laps: int = 0
+    time: float = 0.0
+    lap_start_time: float = 0.0
+    last_lap_time: float = 0.0
+
+
+@dataclass
+class SCRAdapter:
+    """Turns backend readings into SCRStates for one track; keeps lap bookkeeping.
+
+    One adapter per env: ``reset`` at the start of an episode, ``read`` after every
+    policy step with the time step that passed.
+    """
+
+    track: Track
+    beams_deg: Sequence[float] = DEFAULT_BEAMS_DEG
+    noisy: bool = False
+    rng: np.random.Generator = field(default_factory=np.random.default_rng)
+
+    def __post_init__(self) -> None:
+        if len(self.beams_deg) != 19:
+            raise ValueError(f"SCR has 19 rangefinders, got {len(self.beams_deg)} angles")
+        self._beams = np.radians(np.asarray(self.beams_deg, dtype=float))
+        self._ux = np.empty(19)
+        self._uy = np.empty(19)
+        self._lap = _LapState()
+
+    def reset(self, ego: EgoReading, opponents: Sequence[tuple[float, float]]) -> SCRState:
+        proj = self.track.project(ego.x, ego.y)
+        self._lap = _LapState(hint=proj.index, s=proj.s)
+        return self._state(ego, opponents, proj, damage=0.0)
+
+    def read(
+        self,
+        ego: EgoReading,
+        opponents: Sequence[tuple[float, float]],
+        dt: float,
+        damage: float,
+    ) -> SCRState:
+        lap = self._lap
+        proj = self.track.project(ego.x, ego.y, lap.hint)
+        lap.progress += self.track.progress(lap.s, proj.s)
+        lap.hint, lap.s = proj.index, proj.s
+        lap.time += dt
+        # A lap counts when net progress first reaches a new multiple of the length:
+        # laps run from wherever the episode started, across the start line, and
+        # driving backwards and forwards again over a line does not count twice.
+        laps = int(lap.progress // self.track.length)
+        if laps > lap.laps:
+            lap.laps = laps
+            lap.last_lap_time = lap.time - lap.lap_start_time
+            lap.lap_start_time = lap.time
+        return self._state(ego, opponents, proj, damage)
+
+    def _state(self, ego, opponents, proj, damage: float) -> SCRState:
+        lap = self._lap
+        c, s = math.cos(ego.yaw), math.sin(ego.yaw)
+        track_pos = proj.r / proj.half_width
+        i = proj.index
+        return SCRState(
+            angle=wrap_angle(proj.heading - ego.yaw),
+            trackPos=track_pos,
+            speedX=(ego.vx * c + ego.vy * s) * KMH,
+            speedY=(-ego.vx * s + ego.vy * c) * KMH,
+            track=self._rangefinders(ego, abs(track_pos) > 1.0),
+            opponents=self._opponents(ego, opponents),
+            distFromStart=proj.s,
+            distRaced=lap.progress,
+            laps=lap.laps,
+            curLapTime=lap.time - lap.lap_start_time,
+            lastLapTime=lap.last_lap_time,
+            damage=damage,
+            gear=ego.gear,
+            rpm=ego.rpm,
+            x=ego.x,
+            y=ego.y,
+            yaw=ego.yaw,
+            curvature=float(self.track.curvature[i]),
+            on_curve=bool(self.track.is_curve[i]),
+        )
+
+    def _rangefinders(self, ego: EgoReading, off_track: bool) -> np.ndarray:
+        if off_track:
+            return np.full(19, -1.0)
+        np.cos(self._beams + ego.yaw, out=self._ux)
+        np.sin(self._beams + ego.yaw, out=self._uy)
+        out = np.empty(19)
+        self.track.rays.cast(ego.x, ego.y, self._ux, self._uy, SENSOR_RANGE, out)
+        if self.noisy:
+            out *= 1.0 + TRACK_NOISE * self.rng.standard_normal(19)
+            np.clip(out, 0.0, SENSOR_RANGE, out=out)
+        return out
+
+    def _opponents(self, ego: EgoReading, opponents: Sequence[tuple[float, float]]) -> np.ndarray:
+        out = np.full(36, SENSOR_RANGE)
+        for ox, oy in opponents:
+            dx, dy = ox - ego.x, oy - ego.y
+            dist = math.hypot(dx, dy)
+            if dist >= SENSOR_RANGE:
+                continue
+            bearing = wrap_angle(math.atan2(dy, dx) - ego.yaw)
+            sector = int((math.degrees(bearing) + 180.0) // 10.0) % 36
+            if self.noisy:
+                dist *= 1.0 + OPPONENT_NOISE * float(self.rng.standard_normal())
+            if dist < out[sector]:
+                out[sector] = dist
+        return out
+
+
+# --- feature sets -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FeatureSet:
+    """A named map SCRState -> float32 vector, with the bounds of each entry."""
+
+    name: str
+    description: str
+    size: int
+    encode: Callable[[SCRState], np.ndarray]
+    low: float = -np.inf
+    high: float = np.inf
+
+
+def _paper(st: SCRState) -> np.ndarray:
+    return np.array([st.trackPos, st.speedX / 300.0], dtype=np.float32)
+
+
+def _lane(st: SCRState) -> np.ndarray:
+    out = np.empty(23, dtype=np.float32)
+    out[0] = st.angle / math.pi
+    out[1] = st.trackPos
+    out[2] = st.speedX / 300.0
+    out[3] = st.speedY / 300.0
+    out[4:] = st.track / SENSOR_RANGE
+    return out
+
+
+def _scr29(st: SCRState) -> np.ndarray:
+    out = np.empty(29, dtype=np.float32)
+    out[0] = st.angle / math.pi
+    out[1:20] = st.track / SENSOR_RANGE
+    out[20] = st.trackPos
+    out[21] = st.speedX / 300.0
+    out[22] = st.speedY / 300.0
+    out[23] = 0.0  # speedZ: flat roads
+    out[24:28] = (st.speedX / KMH / WHEEL_RADIUS) / 100.0
+    out[28] = st.rpm / 10000.0
+    return out
+
+
+def _scr65(st: SCRState) -> np.ndarray:
+    return np.concatenate((_scr29(st), (st.opponents / SENSOR_RANGE).astype(np.float32)))
+
+
+#: Named feature sets. ``lane`` is the default: what a lane keeper needs and no more.
+FEATURE_SETS: dict[str, FeatureSet] = {
+    fs.name: fs
+    for fs in (
+        FeatureSet(
+            "paper",
+            "trackPos, speedX/300: exactly the two inputs of El Sallab et al. (2016)",
+            2,
+            _paper,
+        ),
+        FeatureSet(
+            "lane",
+            "angle/pi, trackPos, speedX/300, speedY/300, track/200 (19): the default",
+            23,
+            _lane,
+        ),
+        FeatureSet(
+            "scr29",
+            "DDPG-Keras-Torcs's 29 values: angle/pi, track/200 (19), trackPos, "
+            "speedX/Y/Z/300, wheelSpinVel/100 (4, rolling without slip), rpm/10000",
+            29,
+            _scr29,
+        ),
+        FeatureSet("scr65", "scr29 followed by opponents/200 (36)", 65, _scr65),
+    )
+}
+DEFAULT_FEATURES = "lane"
+
+
+def feature_set(name: str) -> FeatureSet:
+    return lookup(FEATURE_SETS, name, "feature set")

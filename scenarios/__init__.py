@@ -1,0 +1,1 @@
+"""The scenario files bundled with lkbench (installed as ``lkbench.scenarios``)."""
