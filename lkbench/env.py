@@ -8,9 +8,10 @@ step and ``info["termination"]`` names the cause of the episode's end (None befo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -30,7 +31,7 @@ ACTION_HIGH = np.array([1.0, 1.0, 1.0], dtype=np.float32)
 class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
     """Drive a scenario's track; reward, termination and observation by name."""
 
-    metadata = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
 
     def __init__(
         self,
@@ -61,7 +62,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.adapter = SCRAdapter(self.track, tuple(beams_deg), noisy)
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self.observation_space = gym.spaces.Box(
-            -np.inf, np.inf, shape=(self.features.size,), dtype=np.float32
+            self.features.low, self.features.high, dtype=np.float32
         )
         self._steps = 0
         self.state: SCRState | None = None
@@ -77,13 +78,8 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.features.encode(self.state), {"scr": self.state, "termination": None}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (3,):
-            raise ValueError(f"action must be (steer, accel, brake), got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action contains NaN or infinity at step {self._steps}: {a}")
-        a = np.clip(a, ACTION_LOW, ACTION_HIGH)
-        self.backend.step(float(a[0]), float(a[1]), float(a[2]))
+        steer, accel, brake = _controls(action, self._steps)
+        self.backend.step(steer, accel, brake)
         self._steps += 1
         state = self.adapter.read(
             self.backend.ego(),
@@ -92,7 +88,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             float(self.backend.collisions),
         )
         self.state = state
-        reward = self.reward_fn(state, a)
+        reward = self.reward_fn(state, action)
         cause = self.termination.cause(state, self._steps)
         terminated = cause is not None
         if cause == OUT_OF_TRACK:
@@ -105,3 +101,13 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def close(self) -> None:
         self.backend.close()
+
+
+def _controls(action: np.ndarray, step: int) -> tuple[float, float, float]:
+    """Validate an action as three finite Python floats (the vehicle model clips them)."""
+    if len(action) != 3:
+        raise ValueError(f"action must be (steer, accel, brake), got {len(action)} values")
+    steer, accel, brake = float(action[0]), float(action[1]), float(action[2])
+    if not (math.isfinite(steer) and math.isfinite(accel) and math.isfinite(brake)):
+        raise ValueError(f"action contains NaN or infinity at step {step}: {list(action)}")
+    return steer, accel, brake

@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -45,7 +46,7 @@ WHEEL_RADIUS = 0.3
 KMH = 3.6
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, eq=False)
 class SCRState:
     """One reading of the SCR sensors, with SCR's field names (see module docstring)."""
 
@@ -75,6 +76,12 @@ class SCRState:
     def as_dict(self) -> dict[str, object]:
         return {name: _plain(getattr(self, name)) for name in self.__slots__}
 
+    def __eq__(self, other: object) -> bool:
+        """Field-by-field equality (arrays compared element-wise): for determinism checks."""
+        if not isinstance(other, SCRState):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, n), getattr(other, n)) for n in self.__slots__)
+
 
 def _plain(value: object) -> object:
     if isinstance(value, np.ndarray):
@@ -82,8 +89,7 @@ def _plain(value: object) -> object:
     return value
 
 
-@dataclass(frozen=True)
-class EgoReading:
+class EgoReading(NamedTuple):
     """What a backend reports of the ego after a step (world frame, SI units)."""
 
     x: float
@@ -165,7 +171,7 @@ class SCRAdapter:
             trackPos=track_pos,
             speedX=(ego.vx * c + ego.vy * s) * KMH,
             speedY=(-ego.vx * s + ego.vy * c) * KMH,
-            track=self._rangefinders(ego, abs(track_pos) > 1.0),
+            track=self._rangefinders(ego, i, abs(track_pos) > 1.0),
             opponents=self._opponents(ego, opponents),
             distFromStart=proj.s,
             distRaced=lap.progress,
@@ -182,13 +188,13 @@ class SCRAdapter:
             on_curve=bool(self.track.is_curve[i]),
         )
 
-    def _rangefinders(self, ego: EgoReading, off_track: bool) -> np.ndarray:
+    def _rangefinders(self, ego: EgoReading, index: int, off_track: bool) -> np.ndarray:
         if off_track:
             return np.full(19, -1.0)
         np.cos(self._beams + ego.yaw, out=self._ux)
         np.sin(self._beams + ego.yaw, out=self._uy)
         out = np.empty(19)
-        self.track.rays.cast(ego.x, ego.y, self._ux, self._uy, SENSOR_RANGE, out)
+        self.track.rays.cast(ego.x, ego.y, index, self._ux, self._uy, SENSOR_RANGE, out)
         if self.noisy:
             out *= 1.0 + TRACK_NOISE * self.rng.standard_normal(19)
             np.clip(out, 0.0, SENSOR_RANGE, out=out)
@@ -219,20 +225,44 @@ class FeatureSet:
 
     name: str
     description: str
-    size: int
     encode: Callable[[SCRState], np.ndarray]
-    low: float = -np.inf
-    high: float = np.inf
+    low: np.ndarray
+    high: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return len(self.low)
+
+
+#: trackPos enters observations clipped to +-this: past 10 half-widths off the road
+#: the exact distance tells a policy nothing more, and bounded spaces are checkable.
+TRACK_POS_CLIP = 10.0
+
+
+def _track_pos(st: SCRState) -> float:
+    return max(-TRACK_POS_CLIP, min(TRACK_POS_CLIP, st.trackPos))
+
+
+def _bounds(*parts: tuple[int, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    low = np.concatenate([np.full(n, lo, dtype=np.float32) for n, lo, _ in parts])
+    high = np.concatenate([np.full(n, hi, dtype=np.float32) for n, _, hi in parts])
+    return low, high
+
+
+ANGLE = (1, -1.0, 1.0)
+TRACK_POS = (1, -TRACK_POS_CLIP, TRACK_POS_CLIP)
+SPEED = (1, -1.0, 1.0)
+RANGES = (19, -1.0 / SENSOR_RANGE, 1.0)
 
 
 def _paper(st: SCRState) -> np.ndarray:
-    return np.array([st.trackPos, st.speedX / 300.0], dtype=np.float32)
+    return np.array([_track_pos(st), st.speedX / 300.0], dtype=np.float32)
 
 
 def _lane(st: SCRState) -> np.ndarray:
     out = np.empty(23, dtype=np.float32)
     out[0] = st.angle / math.pi
-    out[1] = st.trackPos
+    out[1] = _track_pos(st)
     out[2] = st.speedX / 300.0
     out[3] = st.speedY / 300.0
     out[4:] = st.track / SENSOR_RANGE
@@ -243,7 +273,7 @@ def _scr29(st: SCRState) -> np.ndarray:
     out = np.empty(29, dtype=np.float32)
     out[0] = st.angle / math.pi
     out[1:20] = st.track / SENSOR_RANGE
-    out[20] = st.trackPos
+    out[20] = _track_pos(st)
     out[21] = st.speedX / 300.0
     out[22] = st.speedY / 300.0
     out[23] = 0.0  # speedZ: flat roads
@@ -263,23 +293,38 @@ FEATURE_SETS: dict[str, FeatureSet] = {
         FeatureSet(
             "paper",
             "trackPos, speedX/300: exactly the two inputs of El Sallab et al. (2016)",
-            2,
             _paper,
+            *_bounds(TRACK_POS, SPEED),
         ),
         FeatureSet(
             "lane",
             "angle/pi, trackPos, speedX/300, speedY/300, track/200 (19): the default",
-            23,
             _lane,
+            *_bounds(ANGLE, TRACK_POS, SPEED, SPEED, RANGES),
         ),
         FeatureSet(
             "scr29",
             "DDPG-Keras-Torcs's 29 values: angle/pi, track/200 (19), trackPos, "
             "speedX/Y/Z/300, wheelSpinVel/100 (4, rolling without slip), rpm/10000",
-            29,
             _scr29,
+            *_bounds(ANGLE, RANGES, TRACK_POS, SPEED, SPEED, SPEED, (4, 0.0, 2.0), (1, 0.0, 1.0)),
         ),
-        FeatureSet("scr65", "scr29 followed by opponents/200 (36)", 65, _scr65),
+        FeatureSet(
+            "scr65",
+            "scr29 followed by opponents/200 (36)",
+            _scr65,
+            *_bounds(
+                ANGLE,
+                RANGES,
+                TRACK_POS,
+                SPEED,
+                SPEED,
+                SPEED,
+                (4, 0.0, 2.0),
+                (1, 0.0, 1.0),
+                (36, 0.0, 1.0),
+            ),
+        ),
     )
 }
 DEFAULT_FEATURES = "lane"

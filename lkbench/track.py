@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,9 +39,8 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@dataclass(frozen=True)
-class Projection:
-    """Where a point lies relative to the track axis."""
+class Projection(NamedTuple):
+    """Where a point lies relative to the track axis (a tuple: built every step)."""
 
     s: float
     """Arc length of the closest axis point from the start line, in [0, length)."""
@@ -213,20 +212,27 @@ class Track:
 
 
 class EdgeSegments:
-    """The two road edges as simplified segments, for vectorised ray casting.
+    """The two road edges as simplified segments, for ray casting.
 
     Edges are simplified (Douglas-Peucker, ``EDGE_TOLERANCE``) so that a straight edge
-    is one segment: the cost of a cast is proportional to the number of segments, and
-    a curve of radius R needs only one segment every ~2*sqrt(2*R*tol) metres.
+    is one segment: a curve of radius R needs one segment every ~2*sqrt(2*R*tol) m.
+    Segments keep the order of their edge, and ``first_segment`` maps a centerline
+    index to the segment beside it, so a cast starts next to the car and can skip
+    every segment farther than the nearest hit found so far.
     """
 
     def __init__(self, track: Track) -> None:
-        starts, ends = [], []
+        starts, ends, firsts = [], [], []
         for edge in (track.left_edge, track.right_edge):
             keep = _simplify_closed(edge, EDGE_TOLERANCE)
+            offset = len(starts)
             for a, b in zip(keep, keep[1:] + keep[:1], strict=True):
                 starts.append(edge[a])
                 ends.append(edge[b])
+            seg = np.searchsorted(np.asarray(keep), np.arange(len(edge)), side="right") - 1
+            firsts.append(offset + seg)
+            if offset == 0:
+                self._n_left = len(starts)
         start = np.asarray(starts)
         delta = np.asarray(ends) - start
         self.start = start
@@ -235,15 +241,43 @@ class EdgeSegments:
         self._sy = np.ascontiguousarray(start[:, 1])
         self._dx = np.ascontiguousarray(delta[:, 0])
         self._dy = np.ascontiguousarray(delta[:, 1])
+        self._half = 0.5 * np.hypot(self._dx, self._dy)
+        self._first_left = firsts[0].tolist()
+        self._first_right = firsts[1].tolist()
 
     def __len__(self) -> int:
         return len(self.start)
 
     def cast(
-        self, x: float, y: float, ux: np.ndarray, uy: np.ndarray, max_range: float, out: np.ndarray
+        self,
+        x: float,
+        y: float,
+        index: int,
+        ux: np.ndarray,
+        uy: np.ndarray,
+        max_range: float,
+        out: np.ndarray,
     ) -> np.ndarray:
-        """Fill ``out`` with the distance along each unit direction to the first edge."""
-        cast_rays(x, y, ux, uy, self._sx, self._sy, self._dx, self._dy, max_range, out)
+        """Fill ``out`` with the distance along each unit direction to the first edge.
+
+        ``index`` is the centerline index the car projects onto.
+        """
+        cast_rays(
+            x,
+            y,
+            ux,
+            uy,
+            self._sx,
+            self._sy,
+            self._dx,
+            self._dy,
+            self._half,
+            self._n_left,
+            self._first_left[index],
+            self._first_right[index],
+            max_range,
+            out,
+        )
         return out
 
 

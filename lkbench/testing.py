@@ -1,0 +1,99 @@
+"""Test helpers shipped with lkbench, so users can check their own scenarios.
+
+``check_scenario`` runs what the test suite runs on every bundled scenario: the
+gymnasium env checker, a determinism check, and the centerline driver for laps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lkbench.drivers import make_policy
+from lkbench.env import LaneKeepingEnv
+from lkbench.metrics import EpisodeMetrics
+from lkbench.track import Track
+
+
+def circle_track(radius: float, width: float, points: int = 720) -> Track:
+    """A circle driven counter-clockwise (left turns), starting at (radius, 0)."""
+    theta = np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
+    return Track(np.stack([radius * np.cos(theta), radius * np.sin(theta)], axis=1), width)
+
+
+def stadium_track(straight: float, radius: float, width: float) -> Track:
+    """Two straights of ``straight`` metres joined by half circles, counter-clockwise.
+
+    The first straight runs from (0, 0) along +x, so the start line is at the origin
+    and the road is the band -width/2 <= y <= width/2 there.
+    """
+    n = max(2, int(straight))
+    xs = np.linspace(0.0, straight, n, endpoint=False)
+    arc = np.linspace(-math.pi / 2, math.pi / 2, 180, endpoint=False)
+    pts = [
+        np.stack([xs, np.zeros(n)], axis=1),
+        np.stack([straight + radius * np.cos(arc), radius + radius * np.sin(arc)], axis=1),
+        np.stack([straight - xs, np.full(n, 2 * radius)], axis=1),
+        np.stack([-radius * np.cos(arc), radius - radius * np.sin(arc)], axis=1),
+    ]
+    return Track(np.concatenate(pts), width)
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one scripted episode did."""
+
+    summary: dict
+    max_abs_track_pos: float
+    observations: np.ndarray
+
+
+def run_episode(
+    env: LaneKeepingEnv, policy: str = "centerline", seed: int = 0, max_steps: int | None = None
+) -> EpisodeResult:
+    """Run one episode of a scripted policy; return its metrics and observations."""
+    pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
+    obs, info = env.reset(seed=seed)
+    metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+    worst, seen = 0.0, [obs]
+    limit = max_steps or env.max_steps
+    for _ in range(limit):
+        action = pilot.act(obs, info["scr"])
+        obs, reward, terminated, truncated, info = env.step(action)
+        metrics.update(info["scr"], float(action[0]), reward, info["termination"])
+        worst = max(worst, abs(info["scr"].trackPos))
+        seen.append(obs)
+        if terminated or truncated:
+            break
+    return EpisodeResult(metrics.summary(), worst, np.array(seen))
+
+
+def assert_deterministic(scenario: str | Path, seed: int = 3, steps: int = 200) -> None:
+    """Two envs, the same seed and the same actions: identical observations."""
+    runs = []
+    for _ in range(2):
+        env = LaneKeepingEnv(scenario, max_steps=steps)
+        runs.append(run_episode(env, "random", seed=seed).observations)
+        env.close()
+    a, b = runs
+    if a.shape != b.shape or not np.array_equal(a, b):
+        raise AssertionError(f"{scenario}: the same seed gave different observations")
+
+
+def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeResult:
+    """The env checker, determinism, and ``laps`` laps of the centerline driver."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = LaneKeepingEnv(scenario)
+    check_env(env, skip_render_check=True)
+    assert_deterministic(scenario)
+    result = run_episode(env, "centerline", seed=0)
+    env.close()
+    if result.summary["laps"] < laps:
+        raise AssertionError(f"{scenario}: the centerline driver did {result.summary['laps']} laps")
+    if result.max_abs_track_pos > 1.0:
+        raise AssertionError(f"{scenario}: the centerline driver left the track")
+    return result

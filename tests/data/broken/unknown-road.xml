@@ -1,0 +1,6 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<scenario version="1" name="road" backend="highway">
+  <track>
+    <highwayRoad name="nurburgring"/>
+  </track>
+</scenario>

@@ -1,0 +1,132 @@
+"""The gymnasium env over every registered id, and the four termination schemes."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import lkbench
+from lkbench.env import LaneKeepingEnv
+from lkbench.scenario import bundled_names
+from lkbench.testing import assert_deterministic, run_episode
+
+IDS = lkbench.register_envs()
+
+
+def test_registration_is_idempotent_and_covers_every_bundled_scenario():
+    assert lkbench.register_envs() == IDS
+    assert {lkbench.env_id(n) for n in bundled_names()} == set(IDS)
+    assert "lkbench/Racetrack-v0" in IDS
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_env_checker(env_id):
+    env = gym.make(env_id).unwrapped
+    check_env(env, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("name", bundled_names())
+def test_same_seed_same_actions_same_observations(name):
+    assert_deterministic(name)
+
+
+def test_make_takes_termination_features_and_reward():
+    env = gym.make("lkbench/Racetrack-v0", termination="stuck", features="paper", reward="forward")
+    obs, info = env.reset(seed=1)
+    assert obs.shape == (2,)
+    assert env.unwrapped.termination.name == "stuck"
+    assert set(info) == {"scr", "termination"}
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "features,size", [("paper", 2), ("lane", 23), ("scr29", 29), ("scr65", 65)]
+)
+def test_feature_sets(features, size):
+    env = LaneKeepingEnv("racetrack", features=features)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (size,) and obs.dtype == np.float32
+    assert env.observation_space.contains(obs)
+
+
+def test_unknown_names_fail_at_construction():
+    with pytest.raises(ValueError, match="unknown termination scheme 'bogus'"):
+        LaneKeepingEnv("racetrack", termination="bogus")
+    with pytest.raises(ValueError, match="unknown feature set"):
+        LaneKeepingEnv("racetrack", features="pixels")
+
+
+def test_nan_action_is_rejected_with_the_step():
+    env = LaneKeepingEnv("racetrack")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN or infinity at step 0"):
+        env.step(np.array([np.nan, 0.0, 0.0]))
+
+
+def test_centerline_driver_laps_racetrack_and_stays_on_track():
+    env = LaneKeepingEnv("racetrack", termination="none", max_steps=3000)
+    result = run_episode(env, "centerline")
+    assert result.summary["laps"] >= 2
+    assert result.max_abs_track_pos < 1.0
+    assert result.summary["cause"] == "time-limit"
+
+
+@pytest.mark.parametrize("name", bundled_names())
+def test_centerline_driver_laps_every_bundled_scenario(name):
+    env = LaneKeepingEnv(name, termination="out-of-track", max_steps=600)
+    result = run_episode(env, "centerline")
+    assert result.summary["laps"] >= 1, result.summary
+    assert result.summary["cause"] == "time-limit"
+
+
+def test_full_throttle_slides_off_the_track():
+    env = LaneKeepingEnv("racetrack", termination="none", max_steps=600)
+    result = run_episode(env, "full-throttle")
+    assert result.max_abs_track_pos > 1.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_random_policy_ends_out_of_track(seed):
+    env = LaneKeepingEnv("racetrack", termination="out-of-track")
+    result = run_episode(env, "random", seed=seed)
+    assert result.summary["cause"] == "out-of-track"
+    assert result.summary["return"] < 0
+
+
+def test_out_of_track_costs_only_reward_under_none():
+    env = LaneKeepingEnv("racetrack", termination="none", max_steps=300)
+    result = run_episode(env, "full-throttle")
+    assert result.max_abs_track_pos > 1.0
+    assert result.summary["cause"] in ("time-limit", "horizontal")
+
+
+@pytest.mark.parametrize("scheme", ["stuck", "out-of-track+stuck"])
+def test_a_standing_car_ends_stuck_after_the_grace_period(scheme):
+    env = LaneKeepingEnv("racetrack", termination=scheme)
+    result = run_episode(env, "standing")
+    assert result.summary["cause"] == "stuck"
+    assert result.summary["steps"] == 100
+
+
+def test_stuck_numbers_are_configurable():
+    env = LaneKeepingEnv("racetrack", termination="stuck", stuck_grace_steps=20)
+    assert run_episode(env, "standing").summary["steps"] == 20
+
+
+def test_standing_car_is_not_stuck_under_none():
+    env = LaneKeepingEnv("racetrack", termination="none", max_steps=150)
+    assert run_episode(env, "standing").summary["cause"] == "time-limit"
+
+
+def test_info_carries_scr_state_every_step():
+    env = LaneKeepingEnv("racetrack")
+    _, info = env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.0, 1.0, 0.0]))
+    st = info["scr"]
+    assert st.track.shape == (19,) and st.opponents.shape == (36,)
+    assert st.speedX > 0
+    assert info["termination"] is None
+    assert "trackPos" in st.as_dict()
