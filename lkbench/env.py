@@ -20,7 +20,7 @@ from lkbench import scenario as scenario_io
 from lkbench.backends import make_backend
 from lkbench.rewards import DEFAULT_REWARD, reward_function
 from lkbench.scenario import Scenario
-from lkbench.scr import DEFAULT_BEAMS_DEG, DEFAULT_FEATURES, SCRAdapter, SCRState, feature_set
+from lkbench.scr import DEFAULT_BEAMS_DEG, SCRAdapter, SCRState, feature_set
 from lkbench.termination import OUT_OF_TRACK, TIME_LIMIT
 from lkbench.termination import termination as termination_scheme
 
@@ -37,9 +37,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self,
         scenario: str | Path | Scenario = "racetrack",
         termination: str = "none",
-        features: str = DEFAULT_FEATURES,
+        features: str | None = None,
         reward: str = DEFAULT_REWARD,
-        noisy: bool = False,
+        noisy: bool | None = None,
         max_steps: int | None = None,
         stuck_grace_steps: int | None = None,
         stuck_speed_kmh: float | None = None,
@@ -47,19 +47,23 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
-        ``max_steps`` overrides the scenario's step limit; the stuck numbers override
-        the scheme's grace period and speed threshold.
+        ``features`` and ``noisy`` default to the scenario's <sensors>; ``max_steps``
+        overrides its step limit; the stuck numbers override the scheme's grace period
+        and speed threshold.
         """
         self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         self.termination = termination_scheme(termination).with_options(
             stuck_grace_steps, stuck_speed_kmh
         )
-        self.features = feature_set(features)
+        sensors = self.scenario.sensors
+        self.features = feature_set(features or sensors.features)
         self.reward_fn = reward_function(reward)
         self.max_steps = max_steps or self.scenario.episode.max_steps
         self.backend = make_backend(self.scenario)
         self.track = self.backend.track
-        self.adapter = SCRAdapter(self.track, tuple(beams_deg), noisy)
+        self.adapter = SCRAdapter(
+            self.track, tuple(beams_deg), sensors.noisy if noisy is None else noisy
+        )
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self.observation_space = gym.spaces.Box(
             self.features.low, self.features.high, dtype=np.float32

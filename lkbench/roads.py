@@ -13,9 +13,17 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 import numpy as np
-from highway_env.road.lane import AbstractLane, CircularLane, LineType, SineLane
+from highway_env.road.lane import (
+    AbstractLane,
+    CircularLane,
+    LineType,
+    PolyLaneFixedWidth,
+    SineLane,
+    StraightLane,
+)
 from highway_env.road.road import RoadNetwork
 
+from lkbench.segments import Arc, Pose, Segment, Straight, clothoid_points, trace, turn_sign
 from lkbench.track import Track
 
 EdgeKey = tuple[str, str]
@@ -155,6 +163,53 @@ def _line_types(k: int, n: int) -> tuple[LineType, LineType]:
 def _fixed_lanes(name: str, lanes: int | None, fixed: int) -> None:
     if lanes is not None and lanes != fixed:
         raise ValueError(f"highway-env road {name!r} has {fixed} lanes, not {lanes}")
+
+
+# --- segment tracks ------------------------------------------------------------------
+# Every segment becomes one highway-env edge: StraightLane, CircularLane or, for a
+# clothoid, PolyLaneFixedWidth through sampled points.
+
+
+def _segment_lane(
+    seg: Segment, pose: Pose, lateral: float, width: float, lines: tuple[LineType, LineType]
+) -> AbstractLane:
+    """The lane of a segment at ``lateral`` metres left of the axis."""
+    c, s = math.cos(pose.heading), math.sin(pose.heading)
+    nx, ny = -s, c  # left normal
+    if isinstance(seg, Straight):
+        start = (pose.x + lateral * nx, pose.y + lateral * ny)
+        end = (start[0] + seg.length * c, start[1] + seg.length * s)
+        return StraightLane(start, end, width=width, line_types=lines)
+    if isinstance(seg, Arc):
+        sign = turn_sign(seg.turn)
+        center = (pose.x + sign * seg.radius * nx, pose.y + sign * seg.radius * ny)
+        # highway-env's "clockwise" is in screen coordinates (y down): a left turn in
+        # mathematical coordinates has increasing phase, clockwise=True.
+        start_phase = pose.heading - sign * math.pi / 2
+        end_phase = start_phase + sign * math.radians(seg.angle)
+        radius = seg.radius - sign * lateral
+        return CircularLane(
+            center, radius, start_phase, end_phase,
+            clockwise=seg.turn == "left", width=width, line_types=lines,
+        )  # fmt: skip
+    pts, heads = clothoid_points(seg, pose)
+    shifted = pts + lateral * np.stack([-np.sin(heads), np.cos(heads)], axis=1)
+    return PolyLaneFixedWidth([tuple(p) for p in shifted], width=width, line_types=lines)
+
+
+def compile_segments(segments: tuple[Segment, ...], lanes: int, lane_width: float) -> HighwayRoad:
+    """A highway-env road network with one edge per segment, closed into a loop."""
+    net = RoadNetwork()
+    poses = trace(segments)
+    n = len(segments)
+    for i, seg in enumerate(segments):
+        a, b = f"s{i}", f"s{(i + 1) % n}"
+        for k in range(lanes):
+            lateral = -lanes * lane_width / 2 + (k + 0.5) * lane_width
+            lines = _line_types(k, lanes)
+            net.add_lane(a, b, _segment_lane(seg, poses[i], lateral, lane_width, lines))
+    loop = tuple((f"s{i}", f"s{(i + 1) % n}") for i in range(n))
+    return HighwayRoad(net, loop, lanes, lane_width)
 
 
 #: Named highway-env roads: name -> builder(lanes or None for the road's default).

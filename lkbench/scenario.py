@@ -1,15 +1,18 @@
-"""Scenario files: XML -> validated, frozen :class:`Scenario`.
+"""Scenario files: XML <-> validated, frozen :class:`Scenario`.
 
-A scenario file is parsed defensively (no DTD, no entities, no network, bounded size)
-and validated against ``scenarios/schema/scenario.xsd``; then semantic checks run.
-Every problem becomes one line ``FILE:LINE: message``; all problems of a file are
-reported together in one :class:`ScenarioError`.
+A scenario file is parsed defensively (no DTD, no entities, no network, bounded size),
+validated against ``scenarios/schema/scenario.xsd``, then checked for meaning (the
+track closes, curves are wide enough for the road, the step limit allows the learned
+laps...). Every problem becomes one line ``FILE:LINE: message``; all the problems of
+a file are reported together in one :class:`ScenarioError`.
 
-Defaults live in one place, the XSD: validation fills in absent attributes.
+The dataclasses are also the Python API: build a Scenario in code and ``save`` it;
+``parse(to_xml(s)) == s``. Their defaults equal the XSD's (a test checks it).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
@@ -17,10 +20,14 @@ from pathlib import Path
 
 from lxml import etree
 
-from lkbench.dynamics import VehicleParams
+from lkbench.dynamics import VehicleModel, VehicleParams
+from lkbench.segments import Arc, Clothoid, Segment, Straight, closing_gap, smallest_radius
 
 #: Largest scenario file accepted (bytes). Real scenarios are a few kB.
 MAX_FILE_BYTES = 1 << 20
+#: A segment track closes when its end is this close to its start (m, degrees).
+CLOSING_TOLERANCE_M = 0.5
+CLOSING_TOLERANCE_DEG = 1.0
 
 
 @dataclass(frozen=True)
@@ -44,35 +51,68 @@ class ScenarioError(ValueError):
         super().__init__("\n".join(str(p) for p in problems))
 
 
+# --- the scenario model --------------------------------------------------------------
+
+
 @dataclass(frozen=True)
 class HighwayRoadTrack:
     """A road shipped with highway-env (or built by lkbench from its lane classes)."""
 
     road: str
     """Name in :data:`lkbench.roads.HIGHWAY_ROADS`."""
-    lanes: int | None
+    lanes: int | None = None
     """Lane count for roads that take one; None for the road's own."""
 
 
 @dataclass(frozen=True)
-class OpponentSpec:
-    """IDM opponents that lap the track."""
+class SegmentTrack:
+    """A loop of segments from the origin heading +x, lanes laid around the axis."""
 
-    count: int
-    min_speed: float
+    segments: tuple[Segment, ...]
+    lanes: int = 2
+    lane_width: float = 4.0
+
+    @property
+    def width(self) -> float:
+        return self.lanes * self.lane_width
+
+
+@dataclass(frozen=True)
+class SumoTrack:
+    """SUMO plain XML files beside the scenario file, and the loop of edges to drive."""
+
+    nodes: str
+    edges: str
+    loop: tuple[str, ...]
+    connections: str | None = None
+
+
+TrackSpec = HighwayRoadTrack | SegmentTrack | SumoTrack
+
+
+@dataclass(frozen=True)
+class OpponentSpec:
+    """Opponents that lap the track."""
+
+    count: int = 0
+    min_speed: float = 6.0
     """Lowest initial and target speed (m/s), drawn uniformly per opponent."""
-    max_speed: float
+    max_speed: float = 9.0
+    behaviour: str = "idm"
+    """Car following: ``idm`` (highway-env's IDM with MOBIL lane changes)."""
+    placement: str = "random"
+    """``random`` (anywhere 15 m or more from the ego) or ``even`` (spread ahead)."""
 
 
 @dataclass(frozen=True)
 class EgoStart:
     """Where and how the ego starts every episode."""
 
-    start: float
+    start: float = 0.0
     """Distance from the start line along the track axis (m)."""
-    lane: int
+    lane: int = 0
     """Lane index, 0 the rightmost."""
-    speed: float
+    speed: float = 0.0
     """Initial speed (m/s)."""
 
 
@@ -80,13 +120,13 @@ class EgoStart:
 class EpisodeSpec:
     """Episode length and clock."""
 
-    max_steps: int
+    max_steps: int = 3000
     """Policy steps before truncation (cause ``time-limit``)."""
-    simulation_frequency: int
+    simulation_frequency: int = 15
     """Physics steps per simulated second (Hz)."""
-    policy_frequency: int
+    policy_frequency: int = 5
     """Agent decisions per simulated second (Hz); divides simulation_frequency."""
-    learned_laps: int
+    learned_laps: int = 10
     """Laps completed in one episode that count as "learned" (the paper's 10)."""
 
     @property
@@ -95,19 +135,35 @@ class EpisodeSpec:
 
 
 @dataclass(frozen=True)
+class SensorSpec:
+    """Defaults of the env's observation; gymnasium.make keywords override them."""
+
+    noisy: bool = False
+    features: str = "lane"
+
+
+@dataclass(frozen=True)
 class Scenario:
     """Everything needed to build an env, validated once."""
 
     name: str
     backend: str
-    track: HighwayRoadTrack
-    opponents: OpponentSpec
-    ego: EgoStart
-    episode: EpisodeSpec
+    track: TrackSpec
+    opponents: OpponentSpec = field(default_factory=OpponentSpec)
+    ego: EgoStart = field(default_factory=EgoStart)
+    episode: EpisodeSpec = field(default_factory=EpisodeSpec)
     vehicle: VehicleParams = field(default_factory=VehicleParams)
+    sensors: SensorSpec = field(default_factory=SensorSpec)
     description: str = ""
-    source: str = ""
-    """The file it was read from, for messages."""
+    source: str = field(default="", compare=False)
+    """The file it was read from: for messages, and to find files beside it."""
+
+    @property
+    def directory(self) -> Path:
+        return Path(self.source).parent if self.source else Path.cwd()
+
+
+# --- finding and loading ------------------------------------------------------------
 
 
 def bundled_dir() -> Path:
@@ -129,25 +185,36 @@ def resolve(name_or_path: str | Path) -> Path:
     candidate = bundled_dir() / f"{name_or_path}.xml"
     if candidate.is_file():
         return candidate
+    names = ", ".join(bundled_names())
     raise ScenarioError(
-        [
-            Problem(
-                str(name_or_path),
-                0,
-                f"not a scenario file nor a bundled scenario ({', '.join(bundled_names())})",
-            )
-        ]
+        [Problem(str(name_or_path), 0, f"not a scenario file nor a bundled scenario ({names})")]
     )
 
 
 def load(name_or_path: str | Path) -> Scenario:
     """Read, validate and check a scenario; raise ScenarioError listing every problem."""
     path = resolve(name_or_path)
-    root = _parse_and_validate(path)
-    problems: list[Problem] = []
-    scenario = _build(root, str(path), problems)
-    if problems:
-        raise ScenarioError(problems)
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ScenarioError(
+            [Problem(str(path), 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")]
+        )
+    return parse(path.read_bytes(), str(path))
+
+
+def parse(data: bytes, file: str = "<string>", check: bool = True) -> Scenario:
+    """A Scenario from the bytes of a scenario file named ``file`` (for messages).
+
+    ``check=False`` skips the checks of meaning (closing, radii, step limit...), for
+    tools that handle work-in-progress tracks; XSD validation always runs.
+    """
+    root = _parse_and_validate(data, file)
+    lines: dict[str, int] = {}
+    scenario = _build(root, file, lines)
+    if check:
+        problems = check_scenario(scenario, lines)
+        if problems:
+            raise ScenarioError(problems)
     return scenario
 
 
@@ -168,20 +235,9 @@ def _safe_parser() -> etree.XMLParser:
     )
 
 
-def _parse_and_validate(path: Path) -> etree._Element:
-    file = str(path)
-    size = path.stat().st_size
-    if size > MAX_FILE_BYTES:
-        raise ScenarioError(
-            [
-                Problem(
-                    file,
-                    0,
-                    f"file is {size} bytes; scenario files are limited to {MAX_FILE_BYTES} bytes",
-                )
-            ]
-        )
-    data = path.read_bytes()
+def _parse_and_validate(data: bytes, file: str) -> etree._Element:
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError([Problem(file, 0, f"more than {MAX_FILE_BYTES} bytes")])
     for marker in (b"<!DOCTYPE", b"<!ENTITY"):
         at = data.find(marker)
         if at >= 0:
@@ -190,101 +246,313 @@ def _parse_and_validate(path: Path) -> etree._Element:
                 [Problem(file, line, "DOCTYPE and ENTITY declarations are not allowed")]
             )
     try:
-        doc = etree.fromstring(data, _safe_parser(), base_url=file).getroottree()
+        doc = etree.fromstring(data, _safe_parser()).getroottree()
     except etree.XMLSyntaxError as err:
-        line = err.lineno or 0
-        raise ScenarioError([Problem(file, line, f"not well-formed XML: {err.msg}")]) from None
+        raise ScenarioError(
+            [Problem(file, err.lineno or 0, f"not well-formed XML: {err.msg}")]
+        ) from None
     schema = _schema()
     if not schema.validate(doc):
-        raise ScenarioError([Problem(file, e.line, _tidy(e.message)) for e in schema.error_log])
+        raise ScenarioError([Problem(file, e.line, e.message) for e in schema.error_log])
     return doc.getroot()
 
 
-def _tidy(message: str) -> str:
-    """lxml's schema messages name elements as "Element 'x'"; keep them short."""
-    return message.replace("{http://www.w3.org/2001/XMLSchema}", "xs:")
+# --- XML -> Scenario (after validation: every attribute is there and well typed) -----
 
 
-def _build(root: etree._Element, file: str, problems: list[Problem]) -> Scenario:
-    from lkbench.roads import HIGHWAY_ROADS
-
+def _build(root: etree._Element, file: str, lines: dict[str, int]) -> Scenario:
+    """The Scenario of a validated document; ``lines`` gets each element's line."""
     track_el = root.find("track")[0]
-    road = track_el.get("name")
-    lanes = int(track_el.get("lanes")) if track_el.get("lanes") else None
-    lane_count = lanes
-    try:
-        lane_count = HIGHWAY_ROADS[road](lanes).lane_count
-    except ValueError as err:
-        problems.append(Problem(file, track_el.sourceline, str(err)))
+    lines["track"] = track_el.sourceline
 
-    opp = _element(root, "opponents")
-    opponents = OpponentSpec(
-        int(opp.get("count")), float(opp.get("minSpeed")), float(opp.get("maxSpeed"))
+    def attrs(tag: str) -> dict[str, str]:
+        el = root.find(tag)
+        lines[tag] = el.sourceline if el is not None else root.sourceline
+        return dict(el.attrib) if el is not None else _default_attributes(tag)
+
+    opp, ego, ep, veh, sen = (
+        attrs(t) for t in ("opponents", "ego", "episode", "vehicle", "sensors")
     )
-    if opponents.min_speed > opponents.max_speed:
-        problems.append(Problem(file, opp.line, "opponents minSpeed is above maxSpeed"))
-
-    ego_el = _element(root, "ego")
-    ego = EgoStart(float(ego_el.get("start")), int(ego_el.get("lane")), float(ego_el.get("speed")))
-    if lane_count is not None and ego.lane >= lane_count:
-        problems.append(
-            Problem(
-                file,
-                ego_el.line,
-                f"ego lane {ego.lane} does not exist: the road has lanes 0..{lane_count - 1}",
-            )
-        )
-
-    ep = _element(root, "episode")
-    episode = EpisodeSpec(
-        int(ep.get("maxSteps")),
-        int(ep.get("simulationFrequency")),
-        int(ep.get("policyFrequency")),
-        int(ep.get("learnedLaps")),
-    )
-    if episode.simulation_frequency % episode.policy_frequency:
-        problems.append(
-            Problem(
-                file,
-                ep.line,
-                f"policyFrequency {episode.policy_frequency} "
-                f"must divide simulationFrequency {episode.simulation_frequency}",
-            )
-        )
-    vehicle = VehicleParams(grip=float(_element(root, "vehicle").get("grip")))
-    description = " ".join((root.findtext("description") or "").split())
     return Scenario(
         name=root.get("name"),
         backend=root.get("backend"),
-        track=HighwayRoadTrack(road, lanes),
-        opponents=opponents,
-        ego=ego,
-        episode=episode,
-        vehicle=vehicle,
-        description=description,
+        track=_build_track(track_el, lines),
+        opponents=OpponentSpec(
+            int(opp["count"]),
+            float(opp["minSpeed"]),
+            float(opp["maxSpeed"]),
+            opp["behaviour"],
+            opp["placement"],
+        ),
+        ego=EgoStart(float(ego["start"]), int(ego["lane"]), float(ego["speed"])),
+        episode=EpisodeSpec(
+            int(ep["maxSteps"]),
+            int(ep["simulationFrequency"]),
+            int(ep["policyFrequency"]),
+            int(ep["learnedLaps"]),
+        ),
+        vehicle=VehicleParams(grip=float(veh["grip"])),
+        sensors=SensorSpec(sen["noisy"] in ("true", "1"), sen["features"]),
+        description=" ".join((root.findtext("description") or "").split()),
         source=file,
     )
 
 
-class _Attrs(dict[str, str]):
-    """An element's attributes (defaults filled in) and its line."""
-
-    line: int = 0
-
-
-def _element(root: etree._Element, tag: str) -> _Attrs:
-    """Attributes of an optional element; the XSD's defaults when it is absent."""
-    found = root.find(tag)
-    attrs = _Attrs(found.attrib if found is not None else _default_attributes(tag))
-    attrs.line = found.sourceline if found is not None else root.sourceline
-    return attrs
+def _build_track(el: etree._Element, lines: dict[str, int]) -> TrackSpec:
+    if el.tag == "highwayRoad":
+        lanes = el.get("lanes")
+        return HighwayRoadTrack(el.get("name"), int(lanes) if lanes else None)
+    if el.tag == "sumo":
+        return SumoTrack(
+            el.get("nodes"), el.get("edges"), tuple(el.get("loop").split()), el.get("connections")
+        )
+    segments: list[Segment] = []
+    for child in el:
+        if not isinstance(child.tag, str):
+            continue  # a comment
+        lines[f"segment{len(segments)}"] = child.sourceline
+        a = child.attrib
+        if child.tag == "straight":
+            segments.append(Straight(float(a["length"])))
+        elif child.tag == "arc":
+            segments.append(Arc(float(a["radius"]), float(a["angle"]), a["turn"]))
+        else:
+            segments.append(
+                Clothoid(
+                    float(a["length"]), float(a["startRadius"]), float(a["endRadius"]), a["turn"]
+                )
+            )
+    return SegmentTrack(tuple(segments), int(el.get("lanes")), float(el.get("laneWidth")))
 
 
 @cache
 def _default_attributes(tag: str) -> dict[str, str]:
+    """The XSD's defaults of an optional element that a file leaves out."""
     doc = etree.fromstring(
         f'<scenario version="1" name="x" backend="highway"><track>'
         f'<highwayRoad name="racetrack"/></track><{tag}/></scenario>'
     ).getroottree()
     _schema().validate(doc)
     return dict(doc.getroot().find(tag).attrib)
+
+
+# --- checks of meaning ----------------------------------------------------------------
+
+
+def lap_length(scenario: Scenario) -> float | None:
+    """Length of a lap of the track axis (m), or None while it needs a simulator."""
+    from lkbench.segments import axis_length
+
+    track = scenario.track
+    if isinstance(track, SegmentTrack):
+        return axis_length(track.segments)
+    if isinstance(track, HighwayRoadTrack):
+        from lkbench.roads import HIGHWAY_ROADS, track_from_road
+
+        return track_from_road(HIGHWAY_ROADS[track.road](track.lanes)).track.length
+    return None
+
+
+def lane_count(scenario: Scenario) -> int | None:
+    track = scenario.track
+    if isinstance(track, SegmentTrack):
+        return track.lanes
+    if isinstance(track, HighwayRoadTrack):
+        from lkbench.roads import HIGHWAY_ROADS
+
+        return HIGHWAY_ROADS[track.road](track.lanes).lane_count
+    return None
+
+
+def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> list[Problem]:
+    """Everything wrong with a scenario's meaning, one Problem each."""
+    from lkbench.scr import FEATURE_SETS
+
+    lines = lines or {}
+    file = scenario.source or "<scenario>"
+    problems: list[Problem] = []
+
+    def report(where: str, message: str) -> None:
+        problems.append(Problem(file, lines.get(where, 0), message))
+
+    track = scenario.track
+    if isinstance(track, SumoTrack) and scenario.backend != "sumo":
+        report("track", 'a <sumo> track needs backend="sumo"')
+    if isinstance(track, HighwayRoadTrack) and scenario.backend != "highway":
+        report("track", 'a <highwayRoad> track needs backend="highway"')
+    if isinstance(track, SumoTrack):
+        for role, name in (
+            ("nodes", track.nodes),
+            ("edges", track.edges),
+            ("connections", track.connections),
+        ):
+            if name and not (scenario.directory / name).is_file():
+                report("track", f"{role} file {name!r} not found beside the scenario file")
+    if isinstance(track, SegmentTrack):
+        problems.extend(_check_segments(track, file, lines))
+
+    lanes, length = None, None
+    try:
+        lanes, length = lane_count(scenario), lap_length(scenario)
+    except ValueError as err:  # a highway-env road that does not take that many lanes
+        report("track", str(err))
+
+    opp = scenario.opponents
+    if opp.min_speed > opp.max_speed:
+        report("opponents", f"opponents minSpeed {opp.min_speed} is above maxSpeed {opp.max_speed}")
+    if lanes is not None and scenario.ego.lane >= lanes:
+        report(
+            "ego", f"ego lane {scenario.ego.lane} does not exist: the road has lanes 0..{lanes - 1}"
+        )
+    if length is not None and scenario.ego.start >= length:
+        report("ego", f"ego start {scenario.ego.start} m is beyond the lap of {length:.1f} m")
+
+    ep = scenario.episode
+    if ep.simulation_frequency % ep.policy_frequency:
+        report(
+            "episode",
+            f"policyFrequency {ep.policy_frequency} must divide "
+            f"simulationFrequency {ep.simulation_frequency}",
+        )
+    elif length is not None:
+        seconds = ep.max_steps / ep.policy_frequency
+        needed = ep.learned_laps * length / seconds
+        top = VehicleModel(scenario.vehicle).top_speed()
+        if needed > top:
+            report(
+                "episode",
+                f"maxSteps {ep.max_steps} ({seconds:.0f} s at "
+                f"{ep.policy_frequency} Hz) cannot allow learnedLaps {ep.learned_laps} of "
+                f"{length:.0f} m: that needs {needed:.1f} m/s on average, above the car's "
+                f"top speed of {top:.1f} m/s",
+            )
+    if scenario.sensors.features not in FEATURE_SETS:
+        report(
+            "sensors",
+            f"unknown feature set {scenario.sensors.features!r}; choose one of "
+            f"{', '.join(FEATURE_SETS)}",
+        )
+    return problems
+
+
+def _check_segments(track: SegmentTrack, file: str, lines: dict[str, int]) -> list[Problem]:
+    problems = []
+    half = track.width / 2.0
+    for i, seg in enumerate(track.segments):
+        radius = smallest_radius(seg)
+        inner = radius - half
+        if inner < track.lane_width:
+            problems.append(
+                Problem(
+                    file,
+                    lines.get(f"segment{i}", 0),
+                    f"radius {radius:g} m is too tight for a {track.width:g} m road: its "
+                    f"inner edge (radius {inner:g} m) must keep at least a lane width "
+                    f"({track.lane_width:g} m); use a radius of at least "
+                    f"{half + track.lane_width:g} m",
+                )
+            )
+    gap_m, gap_deg = closing_gap(track.segments)
+    if gap_m > CLOSING_TOLERANCE_M or gap_deg > CLOSING_TOLERANCE_DEG:
+        problems.append(
+            Problem(
+                file,
+                lines.get("track", 0),
+                f"the track does not close: the last segment ends {gap_m:.2f} m and "
+                f"{gap_deg:.2f} degrees from the start (tolerance "
+                f"{CLOSING_TOLERANCE_M} m, {CLOSING_TOLERANCE_DEG} degree)",
+            )
+        )
+    return problems
+
+
+# --- Scenario -> XML ----------------------------------------------------------------
+
+
+def _num(value: float) -> str:
+    """Shortest text that reads back as the same float; XSD spells infinity INF."""
+    if math.isinf(value):
+        return "INF"
+    return repr(float(value))
+
+
+def to_xml(scenario: Scenario) -> bytes:
+    """The scenario file of a Scenario, every attribute written out."""
+    root = etree.Element(
+        "scenario",
+        version="1",
+        name=scenario.name,
+        backend=scenario.backend,
+        nsmap={"xsi": "http://www.w3.org/2001/XMLSchema-instance"},
+    )
+    root.set(
+        "{http://www.w3.org/2001/XMLSchema-instance}noNamespaceSchemaLocation",
+        "schema/scenario.xsd",
+    )
+    if scenario.description:
+        etree.SubElement(root, "description").text = scenario.description
+    track_el = etree.SubElement(root, "track")
+    track = scenario.track
+    if isinstance(track, HighwayRoadTrack):
+        el = etree.SubElement(track_el, "highwayRoad", name=track.road)
+        if track.lanes is not None:
+            el.set("lanes", str(track.lanes))
+    elif isinstance(track, SumoTrack):
+        el = etree.SubElement(
+            track_el, "sumo", nodes=track.nodes, edges=track.edges, loop=" ".join(track.loop)
+        )
+        if track.connections:
+            el.set("connections", track.connections)
+    else:
+        el = etree.SubElement(
+            track_el, "segments", lanes=str(track.lanes), laneWidth=_num(track.lane_width)
+        )
+        for seg in track.segments:
+            if isinstance(seg, Straight):
+                etree.SubElement(el, "straight", length=_num(seg.length))
+            elif isinstance(seg, Arc):
+                etree.SubElement(
+                    el, "arc", radius=_num(seg.radius), angle=_num(seg.angle), turn=seg.turn
+                )
+            else:
+                etree.SubElement(
+                    el,
+                    "clothoid",
+                    length=_num(seg.length),
+                    startRadius=_num(seg.start_radius),
+                    endRadius=_num(seg.end_radius),
+                    turn=seg.turn,
+                )
+    o = scenario.opponents
+    etree.SubElement(
+        root,
+        "opponents",
+        count=str(o.count),
+        minSpeed=_num(o.min_speed),
+        maxSpeed=_num(o.max_speed),
+        behaviour=o.behaviour,
+        placement=o.placement,
+    )
+    e = scenario.ego
+    etree.SubElement(root, "ego", start=_num(e.start), lane=str(e.lane), speed=_num(e.speed))
+    etree.SubElement(root, "vehicle", grip=_num(scenario.vehicle.grip))
+    ep = scenario.episode
+    etree.SubElement(
+        root,
+        "episode",
+        maxSteps=str(ep.max_steps),
+        simulationFrequency=str(ep.simulation_frequency),
+        policyFrequency=str(ep.policy_frequency),
+        learnedLaps=str(ep.learned_laps),
+    )
+    s = scenario.sensors
+    etree.SubElement(root, "sensors", noisy="true" if s.noisy else "false", features=s.features)
+    etree.indent(root, space="  ")
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
+
+
+def save(scenario: Scenario, path: str | Path) -> Path:
+    """Write a scenario file; return its path."""
+    path = Path(path)
+    path.write_bytes(to_xml(scenario))
+    return path

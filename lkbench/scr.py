@@ -286,7 +286,7 @@ def _scr65(st: SCRState) -> np.ndarray:
     return np.concatenate((_scr29(st), (st.opponents / SENSOR_RANGE).astype(np.float32)))
 
 
-#: Named feature sets. ``lane`` is the default: what a lane keeper needs and no more.
+#: Named feature sets. ``lane`` is the scenarios' default: what a lane keeper needs.
 FEATURE_SETS: dict[str, FeatureSet] = {
     fs.name: fs
     for fs in (
@@ -327,7 +327,6 @@ FEATURE_SETS: dict[str, FeatureSet] = {
         ),
     )
 }
-DEFAULT_FEATURES = "lane"
 
 
 def feature_set(name: str) -> FeatureSet:

@@ -22,7 +22,7 @@ EXPECTED = {
     "external-entity.xml": [(2, "DOCTYPE and ENTITY declarations are not allowed")],
     "bad-lanes.xml": [
         (4, "has 2 lanes, not 4"),
-        (6, "minSpeed is above maxSpeed"),
+        (6, "minSpeed 9.0 is above maxSpeed 6.0"),
         (8, "policyFrequency 4 must divide simulationFrequency 15"),
     ],
     "bad-values.xml": [(2, "version"), (2, "Bad Name"), (2, "carla"), (6, "-5")],

@@ -16,12 +16,27 @@ from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
 from lkbench.dynamics import VehicleModel, VehicleState
-from lkbench.roads import HIGHWAY_ROADS, HighwayRoad, RoadTrack, track_from_road
-from lkbench.scenario import Scenario
+from lkbench.roads import (
+    HIGHWAY_ROADS,
+    HighwayRoad,
+    RoadTrack,
+    compile_segments,
+    track_from_road,
+)
+from lkbench.scenario import HighwayRoadTrack, Scenario, SegmentTrack, TrackSpec
 from lkbench.scr import EgoReading
 
 #: Opponents are not placed closer than this to the ego's start (m of arc length).
 START_CLEARANCE = 15.0
+
+
+def build_road(track: TrackSpec) -> HighwayRoad:
+    """The highway-env road of a scenario's track: a named road or compiled segments."""
+    if isinstance(track, HighwayRoadTrack):
+        return HIGHWAY_ROADS[track.road](track.lanes)
+    if isinstance(track, SegmentTrack):
+        return compile_segments(track.segments, track.lanes, track.lane_width)
+    raise ValueError("the highway backend drives <highwayRoad> and <segments> tracks only")
 
 
 class EgoVehicle(Vehicle):
@@ -112,7 +127,7 @@ class HighwayBackend:
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
-        self.road_def: HighwayRoad = HIGHWAY_ROADS[scenario.track.road](scenario.track.lanes)
+        self.road_def = build_road(scenario.track)
         self.road_track = track_from_road(self.road_def)
         self.track = self.road_track.track
         self.model = VehicleModel(scenario.vehicle)
@@ -138,7 +153,7 @@ class HighwayBackend:
         self.model.step(state, 0.0, 0.0, 0.0, 0.0)  # sets gear and rpm
         ego = EgoVehicle(road, self.road_track, self.road_def.lane_width, self.model, state)
         road.vehicles.append(ego)
-        self._opponents = [self._place_opponent(road, rng) for _ in range(sc.opponents.count)]
+        self._opponents = [self._place_opponent(road, rng, k) for k in range(sc.opponents.count)]
         road.vehicles.extend(self._opponents)
         self.road, self.ego_vehicle = road, ego
         self._collisions, self._in_contact = 0, False
@@ -147,12 +162,18 @@ class HighwayBackend:
         half = self.track.widths[self.track.index_at(s)] / 2.0
         return -half + (lane + 0.5) * self.road_def.lane_width
 
-    def _place_opponent(self, road: Road, rng: np.random.Generator) -> LappingIDMVehicle:
+    def _place_opponent(self, road: Road, rng: np.random.Generator, k: int) -> LappingIDMVehicle:
+        """Opponent k: anywhere clear of the ego (random), or k-th of n spread ahead."""
         sc = self.scenario
         length = self.track.length
-        gap = rng.uniform(START_CLEARANCE, max(START_CLEARANCE, length - START_CLEARANCE))
+        lanes = self.road_def.lane_count
+        if sc.opponents.placement == "even":
+            gap = (k + 1) * length / (sc.opponents.count + 1)
+            lane_id = k % lanes
+        else:
+            gap = rng.uniform(START_CLEARANCE, max(START_CLEARANCE, length - START_CLEARANCE))
+            lane_id = int(rng.integers(lanes))
         s = (sc.ego.start + gap) % length
-        lane_id = int(rng.integers(self.road_def.lane_count))
         x, y, _ = self.track.pose_at(s, self._lane_offset(s, lane_id))
         edge = self.road_track.edge_of_point[self.track.index_at(s)]
         lane_index = (edge[0], edge[1], lane_id)
