@@ -53,6 +53,98 @@ def user_errors() -> Iterator[None]:
         raise typer.Exit(INPUT_ERROR) from None
 
 
+scenario_app = typer.Typer(
+    help="Scenario files: validate, summarise, render.", no_args_is_help=True
+)
+app.add_typer(scenario_app, name="scenario")
+
+
+@scenario_app.command("validate")
+def scenario_validate(
+    files: Annotated[list[str], typer.Argument(help="Scenario files (or bundled names).")],
+) -> None:
+    """Check scenario files against the schema and for meaning; list every problem.
+
+    Exit code 0 when every file is valid, 2 otherwise; each problem is one line
+    FILE:LINE: message on stderr.
+    """
+    from lkbench.scenario import load
+
+    bad = 0
+    for file in files:
+        try:
+            sc = load(file)
+        except ScenarioError as err:
+            bad += 1
+            for problem in err.problems:
+                print(problem, file=sys.stderr)
+        else:
+            console.print(f"{sc.source}: valid ({sc.name}, backend {sc.backend})", soft_wrap=True)
+    if bad:
+        raise typer.Exit(INPUT_ERROR)
+
+
+@scenario_app.command("show")
+def scenario_show(scenario: ScenarioArg) -> None:
+    """Print a scenario's summary: length, curvature, curves, lanes, opponents, episode."""
+    from lkbench.backends import make_backend
+    from lkbench.scenario import lane_count, load
+
+    with user_errors():
+        sc = load(scenario)
+        backend = make_backend(sc)
+    track = backend.track
+    summary = track.summary()
+    backend.close()
+    curvature = track.curvature
+    ep, opp = sc.episode, sc.opponents
+    table = Table(title=f"{sc.name} ({sc.source})", show_header=False)
+    table.add_column("what")
+    table.add_column("value")
+    rows = [
+        ("description", sc.description or "-"),
+        ("backend", sc.backend),
+        ("lap length", f"{summary['length_m']:.1f} m"),
+        ("road width", f"{summary['width_m']:.1f} m, {lane_count(sc)} lanes"),
+        ("curves", f"{summary['curve_share']:.0%} of the lap"),
+        ("tightest radius", f"{summary['min_radius_m']:.1f} m"),
+        ("curvature range", f"{curvature.min():+.4f} .. {curvature.max():+.4f} 1/m (+ left)"),
+        (
+            "opponents",
+            f"{opp.count} ({opp.behaviour}, {opp.min_speed:g}-{opp.max_speed:g} m/s, "
+            f"{opp.placement})",
+        ),
+        ("ego start", f"{sc.ego.start:g} m, lane {sc.ego.lane}, {sc.ego.speed:g} m/s"),
+        (
+            "episode",
+            f"{ep.max_steps} steps at {ep.policy_frequency} Hz "
+            f"(physics {ep.simulation_frequency} Hz), learned = {ep.learned_laps} laps",
+        ),
+        ("vehicle", f"grip mu = {sc.vehicle.grip:g}"),
+        ("sensors", f"features {sc.sensors.features}, noisy {sc.sensors.noisy}"),
+    ]
+    for what, value in rows:
+        table.add_row(what, value)
+    console.print(table)
+
+
+@scenario_app.command("render")
+def scenario_render(
+    scenario: ScenarioArg,
+    out: Annotated[str, typer.Option("--out", "-o", help="PNG file to write.")] = "track.png",
+    seed: Annotated[int, typer.Option(help="Seed of the opponents' start positions.")] = 0,
+) -> None:
+    """Draw a top view of the track: lanes, start line and direction, straight/curve
+    labels of the axis, and the start positions of the ego and the opponents."""
+    from lkbench.plots import render_scenario
+    from lkbench.scenario import load
+
+    with user_errors():
+        sc = load(scenario)
+        path = render_scenario(sc, out, seed=seed)
+    console.print(f"wrote {path}")
+
+
 @app.command("scenarios")
 def list_scenarios() -> None:
     """List the bundled scenarios: name, backend, lap length, lanes, opponents."""

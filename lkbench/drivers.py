@@ -21,7 +21,7 @@ from lkbench.scr import KMH, SCRState
 from lkbench.track import Track
 
 #: Share of the grip the speed plan uses in curves and when braking.
-LATERAL_MARGIN = 0.75
+LATERAL_MARGIN = 0.65
 BRAKING_MARGIN = 0.6
 #: An opponent ahead closer than this (m) makes the driver move to a passing line.
 PASSING_DISTANCE = 40.0
@@ -52,9 +52,14 @@ class CenterlineDriver:
     """Wheel angle (rad) per radian of SCR angle."""
     offset_gain: float = 0.25
     """Wheel angle (rad) per unit of trackPos."""
+    passing_offset: float = 0.5
+    """trackPos of the passing line, beside an opponent ahead."""
 
     def __post_init__(self) -> None:
         self.speed_plan = self._plan_speeds()
+        # Brake no harder than the plan assumes: with LATERAL_MARGIN of the grip in
+        # cornering, the pair stays inside the friction circle (0.65^2 + 0.6^2 < 1).
+        self._max_brake = min(1.0, BRAKING_MARGIN * self.params.grip * G / self.params.max_brake)
 
     def _plan_speeds(self) -> np.ndarray:
         mu_g = self.params.grip * G
@@ -74,8 +79,7 @@ class CenterlineDriver:
         p = self.params
         speed = state.speedX / KMH
         preview = state.distFromStart + 0.3 * speed
-        half_width = self.track.widths[self.track.index_at(state.distFromStart)] / 2.0
-        lane_target, gap = _passing_line(state, half_width)
+        lane_target, gap = _passing_line(state, self.passing_offset)
         delta = (
             math.atan(p.wheelbase * self.track.curvature_at(preview))
             + self.heading_gain * state.angle
@@ -89,15 +93,15 @@ class CenterlineDriver:
             target = min(target, max(0.0, (gap - 6.0) / 1.5))
         error = target - speed
         accel = max(0.0, min(1.0, 0.5 * error))
-        brake = max(0.0, min(1.0, -0.3 * error))
+        brake = max(0.0, min(self._max_brake, -0.3 * error))
         return np.array([steer, accel, brake], dtype=np.float32)
 
 
-def _passing_line(state: SCRState, half_width: float) -> tuple[float, float]:
+def _passing_line(state: SCRState, offset: float) -> tuple[float, float]:
     """The trackPos to drive at, and the distance to the closest car ahead on it.
 
-    With an opponent ahead within PASSING_DISTANCE, drive at trackPos +-0.5 on the
-    side away from it (half a road's width of clearance); otherwise on the axis.
+    With an opponent ahead within PASSING_DISTANCE, drive at trackPos +-offset on the
+    side away from it; otherwise on the axis.
     """
     target, ahead, lateral_gap = 0.0, math.inf, math.inf
     for k in range(13, 23):  # sectors within +-50 degrees of straight ahead
@@ -105,7 +109,7 @@ def _passing_line(state: SCRState, half_width: float) -> tuple[float, float]:
         if d < PASSING_DISTANCE and d < ahead:
             bearing = math.radians(-180.0 + 10.0 * k + 5.0)
             lateral = d * math.sin(bearing)
-            target = -0.5 if lateral > 0.0 else 0.5
+            target = -offset if lateral > 0.0 else offset
             ahead, lateral_gap = d, abs(lateral)
     # Behind it while the lateral gap is below a car's width and a margin.
     return target, ahead if lateral_gap < CAR_CLEARANCE else math.inf

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from lkbench import scenario as sc
+from lkbench.segments import Straight
 
 BROKEN = Path(__file__).parent / "data" / "broken"
 
@@ -26,7 +27,26 @@ EXPECTED = {
         (8, "policyFrequency 4 must divide simulationFrequency 15"),
     ],
     "bad-values.xml": [(2, "version"), (2, "Bad Name"), (2, "carla"), (6, "-5")],
+    "not-closed.xml": [(4, "does not close: the last segment ends 7.39 m and 5.00 degrees")],
+    "tight-radius.xml": [(6, "radius 7 m is too tight"), (8, "use a radius of at least 10 m")],
+    "step-limit.xml": [(6, "maxSteps 200 (40 s at 5 Hz) cannot allow learnedLaps 10 of 581 m")],
+    "missing-sumo-files.xml": [
+        (4, "nodes file 'nowhere.nod.xml' not found"),
+        (4, "edges file 'nowhere.edg.xml' not found"),
+    ],
+    "sumo-on-highway.xml": [(4, 'a <sumo> track needs backend="sumo"')],
+    "unknown-element.xml": [(6, "Element 'weather': This element is not expected")],
+    "bad-segment.xml": [(5, "'length'"), (6, "'400'"), (6, "'up'")],
+    "unknown-features.xml": [(6, "beyond the lap of 361.0 m"), (7, "unknown feature set")],
+    "empty.xml": [(1, "Document is empty")],
+    "wrong-root.xml": [(2, "No matching global declaration")],
+    "deep-nesting.xml": [(2, "Excessive depth")],
 }
+
+
+def test_the_corpus_covers_every_broken_file():
+    assert sorted(p.name for p in BROKEN.glob("*.xml")) == sorted(EXPECTED)
+    assert len(EXPECTED) >= 15
 
 
 @pytest.mark.parametrize("name", sc.bundled_names())
@@ -55,11 +75,47 @@ def test_broken_files_report_every_problem_with_its_line(name):
         assert str(problem).startswith(f"{path}:")
 
 
-def test_oversized_file_is_rejected_before_parsing(tmp_path):
+def test_a_100_mb_file_is_rejected_before_parsing(tmp_path):
     big = tmp_path / "big.xml"
-    big.write_bytes(b"<scenario>" + b" " * (sc.MAX_FILE_BYTES + 1) + b"</scenario>")
-    with pytest.raises(sc.ScenarioError, match="limited to"):
+    with big.open("wb") as f:
+        f.write(b"<scenario>")
+        f.truncate(100 * 2**20)
+    with pytest.raises(sc.ScenarioError, match="the limit is"):
         sc.load(big)
+
+
+def test_dataclass_defaults_equal_the_schema_defaults():
+    minimal = (
+        b'<scenario version="1" name="m" backend="highway"><track>'
+        b'<segments><straight length="100"/></segments></track></scenario>'
+    )
+    parsed = sc.parse(minimal, check=False)
+    built = sc.Scenario("m", "highway", sc.SegmentTrack((Straight(100.0),)))
+    assert parsed == built
+
+
+def test_validate_command_over_bundled_and_broken_files():
+    bundled = sorted(str(p) for p in sc.bundled_dir().glob("*.xml"))
+    ok = subprocess.run(
+        [sys.executable, "-m", "lkbench", "scenario", "validate", *bundled],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.count(": valid") == len(bundled)
+    broken = sorted(str(p) for p in BROKEN.glob("*.xml"))
+    # One process for the whole corpus: a hang or a crash on any file fails here.
+    bad = subprocess.run(
+        [sys.executable, "-m", "lkbench", "scenario", "validate", *broken],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2
+    assert "Traceback" not in bad.stderr
+    reported = {line.split(":", 1)[0] for line in bad.stderr.splitlines()}
+    assert reported == set(broken)
 
 
 def test_missing_file_and_unknown_name():
