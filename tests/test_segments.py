@@ -10,12 +10,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lkbench import scenario as sc
+from lkbench.dynamics import VehicleParams
 from lkbench.env import LaneKeepingEnv
+from lkbench.plots import render_scenario
 from lkbench.roads import compile_segments, track_from_road
 from lkbench.segments import Arc, Clothoid, Straight, axis_length, closing_gap, trace
-from lkbench.testing import check_scenario
+from lkbench.testing import check_scenario, run_episode
 
 HANDWRITTEN = Path(__file__).parent / "data" / "handwritten-kidney.xml"
+TURNS = st.sampled_from(["left", "right"])
+
+
+def stadium(straight: float, radius: float, turn: str = "left") -> tuple:
+    half_turn = Arc(radius, 180.0, turn)
+    return (Straight(straight), half_turn, Straight(straight), half_turn)
 
 
 def test_arc_geometry_left_and_right():
@@ -55,8 +63,6 @@ def test_right_hand_loop_drives_like_a_left_hand_one():
     )
     scenario = sc.Scenario("right-loop", "highway", sc.SegmentTrack(segments, 2, 4.0))
     env = LaneKeepingEnv(scenario, max_steps=400)
-    from lkbench.testing import run_episode
-
     result = run_episode(env, "centerline")
     assert result.summary["laps"] >= 1 and result.max_abs_track_pos < 1.0
 
@@ -64,8 +70,6 @@ def test_right_hand_loop_drives_like_a_left_hand_one():
 def test_a_handwritten_track_validates_renders_and_is_driven(tmp_path):
     """A track written from the README's format page alone (by a non-author)."""
     scenario = sc.load(HANDWRITTEN)
-    from lkbench.plots import render_scenario
-
     png = render_scenario(scenario, tmp_path / "kidney.png")
     assert png.stat().st_size > 10_000
     result = check_scenario(HANDWRITTEN, laps=1)
@@ -83,7 +87,7 @@ segments_strategy = st.lists(
             st.floats(1.0, 200.0),
             st.one_of(st.just(math.inf), st.floats(10.0, 1000.0)),
             st.one_of(st.just(math.inf), st.floats(10.0, 1000.0)),
-            st.sampled_from(["left", "right"]),
+            TURNS,
         ),
     ),
     min_size=1,
@@ -100,8 +104,6 @@ segments_strategy = st.lists(
     grip=st.floats(0.3, 2.0),
 )
 def test_round_trip_through_xml(segments, lanes, lane_width, opponents, grip):
-    from lkbench.dynamics import VehicleParams
-
     original = sc.Scenario(
         name="generated",
         backend="highway",
