@@ -195,26 +195,20 @@ def drive(
     """Drive one episode with a scripted policy and report laps, distance, trackPos."""
     from lkbench.drivers import make_policy
     from lkbench.env import LaneKeepingEnv
-    from lkbench.metrics import EpisodeMetrics
+    from lkbench.evaluation import run_episode
 
     with user_errors():
         env = LaneKeepingEnv(scenario, termination=termination, max_steps=steps, noisy=noisy)
         pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
-    obs, info = env.reset(seed=seed)
-    metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
     start = time.perf_counter()
     with _progress() as progress:
         task = progress.add_task(f"{env.scenario.name} / {policy}", total=env.max_steps, laps=0)
-        done = False
-        while not done:
-            action = pilot.act(obs, info["scr"])
-            obs, reward, terminated, truncated, info = env.step(action)
-            metrics.update(info["scr"], float(action[0]), reward, info["termination"])
-            done = terminated or truncated
-            progress.update(task, advance=1, laps=metrics.laps)
+        record = run_episode(
+            env, pilot, seed, on_step=lambda _, st: progress.update(task, advance=1, laps=st.laps)
+        )
     elapsed = time.perf_counter() - start
     env.close()
-    s = metrics.summary()
+    s = record.summary
     console.print(
         f"[bold]{env.scenario.name}[/bold] policy={policy} termination={termination} seed={seed}\n"
         f"  laps {s['laps']}  distance {s['distance_m']:.0f} m  "

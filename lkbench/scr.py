@@ -226,12 +226,22 @@ class FeatureSet:
     name: str
     description: str
     encode: Callable[[SCRState], np.ndarray]
+    names: tuple[str, ...]
+    """Name of each entry, e.g. ``trackPos`` or ``track9`` (agents select inputs by it)."""
     low: np.ndarray
     high: np.ndarray
 
     @property
     def size(self) -> int:
         return len(self.low)
+
+    def index(self, name: str) -> int:
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise ValueError(
+                f"feature set {self.name!r} has no entry {name!r}; it has {', '.join(self.names)}"
+            ) from None
 
 
 #: trackPos enters observations clipped to +-this: past 10 half-widths off the road
@@ -249,10 +259,24 @@ def _bounds(*parts: tuple[int, float, float]) -> tuple[np.ndarray, np.ndarray]:
     return low, high
 
 
+def _names(*parts: str | tuple[str, int]) -> tuple[str, ...]:
+    out: list[str] = []
+    for part in parts:
+        if isinstance(part, tuple):
+            out.extend(f"{part[0]}{k}" for k in range(part[1]))
+        else:
+            out.append(part)
+    return tuple(out)
+
+
+SCR29_NAMES = _names(
+    "angle", ("track", 19), "trackPos", "speedX", "speedY", "speedZ", ("wheelSpinVel", 4), "rpm"
+)
 ANGLE = (1, -1.0, 1.0)
 TRACK_POS = (1, -TRACK_POS_CLIP, TRACK_POS_CLIP)
 SPEED = (1, -1.0, 1.0)
 RANGES = (19, -1.0 / SENSOR_RANGE, 1.0)
+SCR29_BOUNDS = _bounds(ANGLE, RANGES, TRACK_POS, SPEED, SPEED, SPEED, (4, 0.0, 2.0), (1, 0.0, 1.0))
 
 
 def _paper(st: SCRState) -> np.ndarray:
@@ -294,12 +318,14 @@ FEATURE_SETS: dict[str, FeatureSet] = {
             "paper",
             "trackPos, speedX/300: exactly the two inputs of El Sallab et al. (2016)",
             _paper,
+            ("trackPos", "speedX"),
             *_bounds(TRACK_POS, SPEED),
         ),
         FeatureSet(
             "lane",
             "angle/pi, trackPos, speedX/300, speedY/300, track/200 (19): the default",
             _lane,
+            _names("angle", "trackPos", "speedX", "speedY", ("track", 19)),
             *_bounds(ANGLE, TRACK_POS, SPEED, SPEED, RANGES),
         ),
         FeatureSet(
@@ -307,23 +333,16 @@ FEATURE_SETS: dict[str, FeatureSet] = {
             "DDPG-Keras-Torcs's 29 values: angle/pi, track/200 (19), trackPos, "
             "speedX/Y/Z/300, wheelSpinVel/100 (4, rolling without slip), rpm/10000",
             _scr29,
-            *_bounds(ANGLE, RANGES, TRACK_POS, SPEED, SPEED, SPEED, (4, 0.0, 2.0), (1, 0.0, 1.0)),
+            SCR29_NAMES,
+            *SCR29_BOUNDS,
         ),
         FeatureSet(
             "scr65",
             "scr29 followed by opponents/200 (36)",
             _scr65,
-            *_bounds(
-                ANGLE,
-                RANGES,
-                TRACK_POS,
-                SPEED,
-                SPEED,
-                SPEED,
-                (4, 0.0, 2.0),
-                (1, 0.0, 1.0),
-                (36, 0.0, 1.0),
-            ),
+            SCR29_NAMES + _names(("opponents", 36)),
+            np.concatenate((SCR29_BOUNDS[0], np.zeros(36, dtype=np.float32))),
+            np.concatenate((SCR29_BOUNDS[1], np.ones(36, dtype=np.float32))),
         ),
     )
 }

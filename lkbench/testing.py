@@ -7,14 +7,13 @@ gymnasium env checker, a determinism check, and the centerline driver for laps.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from lkbench.drivers import make_policy
 from lkbench.env import LaneKeepingEnv
-from lkbench.metrics import EpisodeMetrics
+from lkbench.evaluation import EpisodeRecord, run_episode
 from lkbench.track import Track
 
 
@@ -42,33 +41,12 @@ def stadium_track(straight: float, radius: float, width: float) -> Track:
     return Track(np.concatenate(pts), width)
 
 
-@dataclass(frozen=True)
-class EpisodeResult:
-    """What one scripted episode did."""
-
-    summary: dict
-    max_abs_track_pos: float
-    observations: np.ndarray
-
-
-def run_episode(
+def run_scripted(
     env: LaneKeepingEnv, policy: str = "centerline", seed: int = 0, max_steps: int | None = None
-) -> EpisodeResult:
-    """Run one episode of a scripted policy; return its metrics and observations."""
+) -> EpisodeRecord:
+    """One episode of a scripted policy (see ``lkbench.drivers.POLICIES``), recorded."""
     pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
-    obs, info = env.reset(seed=seed)
-    metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
-    worst, seen = 0.0, [obs]
-    limit = max_steps or env.max_steps
-    for _ in range(limit):
-        action = pilot.act(obs, info["scr"])
-        obs, reward, terminated, truncated, info = env.step(action)
-        metrics.update(info["scr"], float(action[0]), reward, info["termination"])
-        worst = max(worst, abs(info["scr"].trackPos))
-        seen.append(obs)
-        if terminated or truncated:
-            break
-    return EpisodeResult(metrics.summary(), worst, np.array(seen))
+    return run_episode(env, pilot, seed, max_steps=max_steps, record=True)
 
 
 def assert_deterministic(scenario: str | Path, seed: int = 3, steps: int = 200) -> None:
@@ -76,21 +54,21 @@ def assert_deterministic(scenario: str | Path, seed: int = 3, steps: int = 200) 
     runs = []
     for _ in range(2):
         env = LaneKeepingEnv(scenario, max_steps=steps)
-        runs.append(run_episode(env, "random", seed=seed).observations)
+        runs.append(np.array(run_scripted(env, "random", seed=seed).observations))
         env.close()
     a, b = runs
     if a.shape != b.shape or not np.array_equal(a, b):
         raise AssertionError(f"{scenario}: the same seed gave different observations")
 
 
-def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeResult:
+def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeRecord:
     """The env checker, determinism, and ``laps`` laps of the centerline driver."""
     from gymnasium.utils.env_checker import check_env
 
     env = LaneKeepingEnv(scenario)
     check_env(env, skip_render_check=True)
     assert_deterministic(scenario)
-    result = run_episode(env, "centerline", seed=0)
+    result = run_scripted(env, "centerline", seed=0)
     env.close()
     if result.summary["laps"] < laps:
         raise AssertionError(f"{scenario}: the centerline driver did {result.summary['laps']} laps")

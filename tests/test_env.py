@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env
 import lkbench
 from lkbench.env import LaneKeepingEnv
 from lkbench.scenario import bundled_names
-from lkbench.testing import assert_deterministic, run_episode
+from lkbench.testing import assert_deterministic, run_scripted
 
 IDS = lkbench.register_envs()
 
@@ -68,7 +68,7 @@ def test_nan_action_is_rejected_with_the_step():
 
 def test_centerline_driver_laps_racetrack_and_stays_on_track():
     env = LaneKeepingEnv("racetrack", termination="none", max_steps=3000)
-    result = run_episode(env, "centerline")
+    result = run_scripted(env, "centerline")
     assert result.summary["laps"] >= 2
     assert result.max_abs_track_pos < 1.0
     assert result.summary["cause"] == "time-limit"
@@ -77,28 +77,28 @@ def test_centerline_driver_laps_racetrack_and_stays_on_track():
 @pytest.mark.parametrize("name", bundled_names())
 def test_centerline_driver_laps_every_bundled_scenario(name):
     env = LaneKeepingEnv(name, termination="out-of-track", max_steps=600)
-    result = run_episode(env, "centerline")
+    result = run_scripted(env, "centerline")
     assert result.summary["laps"] >= 1, result.summary
     assert result.summary["cause"] == "time-limit"
 
 
 def test_full_throttle_slides_off_the_track():
     env = LaneKeepingEnv("racetrack", termination="none", max_steps=600)
-    result = run_episode(env, "full-throttle")
+    result = run_scripted(env, "full-throttle")
     assert result.max_abs_track_pos > 1.0
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_random_policy_ends_out_of_track(seed):
     env = LaneKeepingEnv("racetrack", termination="out-of-track")
-    result = run_episode(env, "random", seed=seed)
+    result = run_scripted(env, "random", seed=seed)
     assert result.summary["cause"] == "out-of-track"
     assert result.summary["return"] < 0
 
 
 def test_out_of_track_costs_only_reward_under_none():
     env = LaneKeepingEnv("racetrack", termination="none", max_steps=300)
-    result = run_episode(env, "full-throttle")
+    result = run_scripted(env, "full-throttle")
     assert result.max_abs_track_pos > 1.0
     assert result.summary["cause"] in ("time-limit", "horizontal")
 
@@ -106,19 +106,19 @@ def test_out_of_track_costs_only_reward_under_none():
 @pytest.mark.parametrize("scheme", ["stuck", "out-of-track+stuck"])
 def test_a_standing_car_ends_stuck_after_the_grace_period(scheme):
     env = LaneKeepingEnv("racetrack", termination=scheme)
-    result = run_episode(env, "standing")
+    result = run_scripted(env, "standing")
     assert result.summary["cause"] == "stuck"
     assert result.summary["steps"] == 100
 
 
 def test_stuck_numbers_are_configurable():
     env = LaneKeepingEnv("racetrack", termination="stuck", stuck_grace_steps=20)
-    assert run_episode(env, "standing").summary["steps"] == 20
+    assert run_scripted(env, "standing").summary["steps"] == 20
 
 
 def test_standing_car_is_not_stuck_under_none():
     env = LaneKeepingEnv("racetrack", termination="none", max_steps=150)
-    assert run_episode(env, "standing").summary["cause"] == "time-limit"
+    assert run_scripted(env, "standing").summary["cause"] == "time-limit"
 
 
 def test_info_carries_scr_state_every_step():

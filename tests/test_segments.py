@@ -15,7 +15,7 @@ from lkbench.env import LaneKeepingEnv
 from lkbench.plots import render_scenario
 from lkbench.roads import compile_segments, track_from_road
 from lkbench.segments import Arc, Clothoid, Straight, axis_length, closing_gap, trace
-from lkbench.testing import check_scenario, run_episode
+from lkbench.testing import check_scenario, run_scripted
 
 HANDWRITTEN = Path(__file__).parent / "data" / "handwritten-kidney.xml"
 TURNS = st.sampled_from(["left", "right"])
@@ -63,7 +63,7 @@ def test_right_hand_loop_drives_like_a_left_hand_one():
     )
     scenario = sc.Scenario("right-loop", "highway", sc.SegmentTrack(segments, 2, 4.0))
     env = LaneKeepingEnv(scenario, max_steps=400)
-    result = run_episode(env, "centerline")
+    result = run_scripted(env, "centerline")
     assert result.summary["laps"] >= 1 and result.max_abs_track_pos < 1.0
 
 

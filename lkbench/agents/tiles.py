@@ -1,0 +1,79 @@
+"""Tiles shared by the discrete agents: action tiles and Sutton-style tile coding.
+
+The paper approximates states by tiles and snaps actions to predefined tiles, for
+both its tabular Q-learning and its DQN. :class:`ActionTiles` is that action grid
+(steer x longitudinal), used by every discrete agent; :class:`TileCoder` is the state
+side, used by Q-learning.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Longitudinal tiles: (accel, brake) pairs.
+LONGITUDINAL = {"accel": (1.0, 0.0), "coast": (0.0, 0.0), "brake": (0.0, 1.0)}
+
+
+@dataclass(frozen=True)
+class ActionTiles:
+    """A grid over steer x longitudinal: ``steer_tiles`` evenly spaced steering values
+    in [-1, 1] times accel / coast / brake; 7 x 3 = 21 actions by default."""
+
+    steer_tiles: int = 7
+    longitudinal: tuple[str, ...] = ("accel", "coast", "brake")
+
+    def __post_init__(self) -> None:
+        if self.steer_tiles < 2:
+            raise ValueError("at least 2 steering tiles are needed")
+        unknown = set(self.longitudinal) - set(LONGITUDINAL)
+        if unknown:
+            raise ValueError(
+                f"unknown longitudinal tiles {sorted(unknown)}; use {list(LONGITUDINAL)}"
+            )
+        steer = np.linspace(-1.0, 1.0, self.steer_tiles)
+        table = [(s, *LONGITUDINAL[name]) for s in steer for name in self.longitudinal]
+        object.__setattr__(self, "_table", np.array(table, dtype=np.float32))
+
+    @property
+    def n(self) -> int:
+        return len(self._table)
+
+    def action(self, index: int) -> np.ndarray:
+        """The SCR action (steer, accel, brake) of tile ``index``."""
+        return self._table[index]
+
+    def snap(self, action: np.ndarray) -> int:
+        """The tile nearest to a continuous action (Euclidean in action space)."""
+        d = np.sum((self._table - np.asarray(action, dtype=np.float32)) ** 2, axis=1)
+        return int(np.argmin(d))
+
+
+class TileCoder:
+    """Sutton-style tile coding: ``tilings`` offset grids over a box, hashed to a table.
+
+    Each input dimension is scaled by ``tiles`` over [low, high]; tiling k is shifted
+    by k / tilings of a tile (uniform offsets, as in Sutton & Barto's tiles3 with
+    asymmetric displacement 1, 3, 5...). Active tiles hash into ``size`` entries.
+    """
+
+    def __init__(
+        self, low: np.ndarray, high: np.ndarray, tiles: int, tilings: int, size: int
+    ) -> None:
+        self.low = np.asarray(low, dtype=np.float64)
+        self.scale = tiles / (np.asarray(high, dtype=np.float64) - self.low)
+        self.tilings = tilings
+        self.size = size
+        dims = len(self.low)
+        # Asymmetric displacements (1, 3, 5, ...) per dimension, as Sutton recommends.
+        self._offsets = (np.arange(tilings)[:, None] * (2 * np.arange(dims) + 1)[None, :]) / tilings
+        self._tiling_ids = np.arange(tilings, dtype=np.int64)
+        self._mult = np.array([(1_000_003**k) % (2**31 - 1) for k in range(dims)], dtype=np.int64)
+
+    def active(self, x: np.ndarray) -> np.ndarray:
+        """Indices (one per tiling) of the tiles containing x."""
+        scaled = (np.asarray(x, dtype=np.float64) - self.low) * self.scale
+        coords = np.floor(scaled[None, :] + self._offsets).astype(np.int64)
+        h = coords @ self._mult + self._tiling_ids * 2_654_435_761
+        return np.mod(h, self.size)

@@ -1,0 +1,158 @@
+"""The one episode loop and the one evaluation protocol of lkbench.
+
+Every number in lkbench comes from :func:`run_episode`: ``lkbench drive``, the test
+helpers and :func:`evaluate` (fixed evaluation seeds, deterministic actions), which
+every leaderboard number comes from.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lkbench.drivers import Policy
+from lkbench.env import LaneKeepingEnv
+from lkbench.metrics import EpisodeMetrics
+from lkbench.scr import SCRState
+
+#: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
+EVAL_SEED_BASE = 1_000_000
+
+TRAJECTORY_FIELDS = (
+    "step",
+    "x",
+    "y",
+    "s",
+    "trackPos",
+    "steer",
+    "accel",
+    "brake",
+    "speedX",
+    "on_curve",
+)
+
+
+@dataclass
+class EpisodeRecord:
+    """One episode: its metrics, and (when asked for) its trajectory rows."""
+
+    summary: dict
+    max_abs_track_pos: float
+    trajectory: list[tuple] = field(default_factory=list)
+    observations: list[np.ndarray] = field(default_factory=list)
+
+
+StepHook = Callable[[int, SCRState], None]
+
+
+def run_episode(
+    env: LaneKeepingEnv,
+    policy: Policy,
+    seed: int,
+    max_steps: int | None = None,
+    record: bool = False,
+    on_step: StepHook | None = None,
+) -> EpisodeRecord:
+    """Run one episode of ``policy`` from ``env.reset(seed=seed)``.
+
+    ``record`` keeps the trajectory and observations; ``on_step(step, state)`` is
+    called after every step (progress bars).
+    """
+    obs, info = env.reset(seed=seed)
+    metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+    limit = max_steps or env.max_steps
+    worst = 0.0
+    rec = EpisodeRecord({}, 0.0)
+    if record:
+        rec.observations.append(obs)
+    for step in range(1, limit + 1):
+        action = policy.act(obs, info["scr"])
+        obs, reward, terminated, truncated, info = env.step(action)
+        state = info["scr"]
+        metrics.update(state, float(action[0]), reward, info["termination"])
+        worst = max(worst, abs(state.trackPos))
+        if record:
+            rec.observations.append(obs)
+            rec.trajectory.append(
+                (
+                    step,
+                    state.x,
+                    state.y,
+                    state.distFromStart,
+                    state.trackPos,
+                    float(action[0]),
+                    float(action[1]),
+                    float(action[2]),
+                    state.speedX,
+                    int(state.on_curve),
+                )
+            )
+        if on_step is not None:
+            on_step(step, state)
+        if terminated or truncated:
+            break
+    rec.summary = metrics.summary()
+    rec.max_abs_track_pos = worst
+    return rec
+
+
+def evaluate(
+    env: LaneKeepingEnv,
+    policy: Policy,
+    episodes: int = 3,
+    out: Path | None = None,
+    on_step: StepHook | None = None,
+) -> dict:
+    """Evaluate a policy on fixed seeds with deterministic actions; the leaderboard's
+    only source of numbers. Writes ``eval.json`` and ``trajectory.csv`` (episode 0)
+    into ``out`` when given.
+    """
+    records = [
+        run_episode(env, policy, EVAL_SEED_BASE + k, record=(k == 0), on_step=on_step)
+        for k in range(episodes)
+    ]
+    learned = env.scenario.episode.learned_laps
+    rows = []
+    for rec in records:
+        s = dict(rec.summary)
+        km = max(s["distance_m"], 1e-9) / 1000.0
+        s["collisions_per_km"] = s["collisions"] / km if s["distance_m"] > 0 else math.nan
+        s["learned"] = s["laps"] >= learned
+        rows.append(s)
+    result = {
+        "scenario": env.scenario.name,
+        "termination": env.termination.name,
+        "features": env.features.name,
+        "episodes": episodes,
+        "seeds": [EVAL_SEED_BASE + k for k in range(episodes)],
+        "learned_laps": learned,
+        "per_episode": rows,
+        "mean": _means(rows),
+    }
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "eval.json").write_text(json.dumps(result, indent=2, default=_jsonable))
+        with (out / "trajectory.csv").open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(TRAJECTORY_FIELDS)
+            writer.writerows(records[0].trajectory)
+    return result
+
+
+def _means(rows: list[dict]) -> dict:
+    keys = [k for k, v in rows[0].items() if isinstance(v, int | float) and not isinstance(v, bool)]
+    means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
+    means["learned_share"] = float(np.mean([r["learned"] for r in rows]))
+    return means
+
+
+def _jsonable(value: object) -> object:
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
