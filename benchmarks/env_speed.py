@@ -69,7 +69,7 @@ def replay(env: LaneKeepingEnv, episodes: list[list[np.ndarray]], bare: bool) ->
         start = time.perf_counter()
         if bare:
             for a in actions:
-                step(float(a[0]), float(a[1]), float(a[2]))
+                step(float(a[0]), float(a[1]), float(a[2]), False)
         else:
             for a in actions:
                 env.step(a)

@@ -219,6 +219,136 @@ def drive(
     )
 
 
+@app.command()
+def train(
+    algo: Annotated[str, typer.Option(help="qlearn, dqn, dqn-noreplay, ddac, td3, sac.")],
+    scenario: Annotated[str, typer.Option(help="Bundled scenario name or scenario file.")],
+    out: Annotated[str, typer.Option(help="Run directory to write.")],
+    termination: Annotated[
+        str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
+    ] = "none",
+    seed: Annotated[int, typer.Option(help="Seed of the agent and the env.")] = 0,
+    steps: Annotated[
+        int | None, typer.Option(min=1, help="Env steps (default: the algorithm's YAML).")
+    ] = None,
+    hp: Annotated[
+        list[str] | None, typer.Option(help="Hyperparameter override key=value (repeatable).")
+    ] = None,
+    features: Annotated[
+        str | None, typer.Option(help="Feature set (default: the scenario's).")
+    ] = None,
+    reward: Annotated[str, typer.Option(help="Reward: progress, forward, centering.")] = "progress",
+    learned_laps: Annotated[
+        int | None, typer.Option(min=1, help="Laps that count as learned (default: scenario's).")
+    ] = None,
+    max_episode_steps: Annotated[
+        int | None, typer.Option(min=1, help="Episode step limit (default: scenario's).")
+    ] = None,
+    tensorboard: Annotated[str | None, typer.Option(help="TensorBoard log directory.")] = None,
+) -> None:
+    """Train one agent; write config.json, episodes.csv, the model and summary.json."""
+    from pathlib import Path
+
+    from lkbench.agents.base import TrainingDiverged, parse_overrides
+    from lkbench.train import TrainConfig
+    from lkbench.train import train as train_cell
+
+    with user_errors():
+        config = TrainConfig(
+            algo=algo,
+            scenario=scenario,
+            out=Path(out),
+            termination=termination,
+            seed=seed,
+            steps=steps,
+            hp=parse_overrides(hp or []),
+            features=features,
+            reward=reward,
+            learned_laps=learned_laps,
+            max_episode_steps=max_episode_steps,
+            tensorboard=tensorboard,
+        )
+        with _training_progress() as progress:
+            task = progress.add_task(f"{algo} on {scenario}", total=steps, episodes=0, laps=0)
+
+            def show(step: int, conv) -> None:
+                if step % 50 == 0:
+                    progress.update(
+                        task, completed=step, episodes=conv.episodes, laps=conv.best_laps
+                    )
+
+            try:
+                summary = train_cell(config, on_step=show)
+            except TrainingDiverged as err:
+                print(f"error: training diverged: {err}", file=sys.stderr)
+                raise typer.Exit(1) from None
+    conv = summary["converged_episode"]
+    console.print(
+        f"[bold]{algo}[/bold] {summary['scenario']} {termination} seed={seed}: "
+        f"{summary['episodes']} episodes, best {summary['best_laps']} laps, "
+        f"learned ({summary['learned_laps']} laps) "
+        + (
+            f"at episode {conv} (step {summary['converged_step']})"
+            if conv is not None
+            else "not within the budget"
+        )
+        + f"; {summary['steps_per_s']:.0f} steps/s -> {out}",
+        soft_wrap=True,
+    )
+
+
+@app.command("eval")
+def evaluate_run(
+    run_dir: Annotated[str, typer.Argument(help="A run directory written by lkbench train.")],
+    episodes: Annotated[int, typer.Option(min=1, help="Evaluation episodes (fixed seeds).")] = 3,
+    scenario: Annotated[
+        str | None, typer.Option(help="Evaluate on another scenario (same feature set).")
+    ] = None,
+    out: Annotated[
+        str | None, typer.Option(help="Where to write eval.json (default: the run directory).")
+    ] = None,
+) -> None:
+    """Evaluate a trained agent with deterministic actions on fixed seeds."""
+    from pathlib import Path
+
+    from lkbench.evaluation import evaluate
+    from lkbench.train import load_run, make_env
+
+    run = Path(run_dir)
+    if not (run / "summary.json").is_file():
+        print(f"{run}: not a finished run directory (no summary.json)", file=sys.stderr)
+        raise typer.Exit(INPUT_ERROR)
+    with user_errors():
+        cfg, agent = load_run(run)
+        env = make_env(cfg, scenario)
+        if env.features.name != cfg["features"]:
+            raise ValueError(
+                f"{scenario} observes {env.features.name}, the agent {cfg['features']}"
+            )
+    target = Path(out) if out else run if scenario is None else run / f"eval-{env.scenario.name}"
+    result = evaluate(env, agent, episodes=episodes, out=target)
+    m = result["mean"]
+    console.print(
+        f"{cfg['algo']} on {result['scenario']} ({result['termination']}), {episodes} episodes: "
+        f"laps {m['laps']:.1f}, lap time {m['last_lap_time_s']:.1f} s, "
+        f"mean |trackPos| {m['mean_abs_track_pos']:.3f}, off track {m['off_track_share']:.1%}, "
+        f"learned {m['learned_share']:.0%} -> {target / 'eval.json'}",
+        soft_wrap=True,
+    )
+
+
+def _training_progress() -> Progress:
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("episodes {task.fields[episodes]}  best laps {task.fields[laps]}"),
+        TimeElapsedColumn(),
+        console=errors,
+        transient=True,
+    )
+
+
 def _progress() -> Progress:
     return Progress(
         TextColumn("{task.description}"),

@@ -49,6 +49,11 @@ class VehicleParams:
     """Automatic gearbox: speed (km/h) above which gear k+1 is engaged (DDPG-Keras-Torcs)."""
     idle_rpm: float = 1000.0
     """Engine rpm when stopped or clutched."""
+    off_road_grip: float = 0.6
+    """Share of the grip left off the road (grass), as TORCS's sand and grass."""
+    off_road_drag: float = 0.5
+    """Extra deceleration per unit of speed off the road (1/s): the car crawls at about
+    8 m/s at full throttle on grass and cannot wander far from the track."""
 
 
 @dataclass
@@ -85,17 +90,30 @@ class VehicleModel:
                 hi = mid
         return lo
 
-    def step(self, s: VehicleState, steer: float, accel: float, brake: float, dt: float) -> None:
-        """Advance the state by dt seconds under clipped SCR actions."""
+    def step(
+        self,
+        s: VehicleState,
+        steer: float,
+        accel: float,
+        brake: float,
+        dt: float,
+        off_road: bool = False,
+    ) -> None:
+        """Advance the state by dt seconds under clipped SCR actions.
+
+        ``off_road``: the car is past the road's edge (less grip, grass drag).
+        """
         p = self.params
         steer = -1.0 if steer < -1.0 else 1.0 if steer > 1.0 else steer
         accel = 0.0 if accel < 0.0 else 1.0 if accel > 1.0 else accel
         brake = 0.0 if brake < 0.0 else 1.0 if brake > 1.0 else brake
         v = s.speed
-        mu_g = p.grip * G
+        mu_g = p.grip * G * (p.off_road_grip if off_road else 1.0)
 
         engine = accel * min(p.max_accel, p.power_per_mass / max(v, 1e-3))
         resist = p.drag * v * v + (p.rolling if v > 0.0 else 0.0)
+        if off_road:
+            resist += p.off_road_drag * v
         a_brake = brake * p.max_brake
         # Tyres transmit at most mu*g in total: traction and braking first.
         a_long = max(-mu_g, min(mu_g, engine - a_brake))

@@ -83,7 +83,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         steer, accel, brake = _controls(action, self._steps)
-        self.backend.step(steer, accel, brake)
+        self.backend.step(steer, accel, brake, abs(self.state.trackPos) > 1.0)
         self._steps += 1
         state = self.adapter.read(
             self.backend.ego(),

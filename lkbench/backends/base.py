@@ -24,8 +24,12 @@ class Backend(Protocol):
     def reset(self, rng: np.random.Generator) -> None:
         """Start a new episode; all randomness (opponent placement...) from ``rng``."""
 
-    def step(self, steer: float, accel: float, brake: float) -> None:
-        """Hold the SCR action for one policy step (several physics steps)."""
+    def step(self, steer: float, accel: float, brake: float, off_road: bool) -> None:
+        """Hold the SCR action for one policy step (several physics steps).
+
+        ``off_road`` says whether the ego is past the road's edge (from the SCR state
+        of the previous step), for the vehicle model's surface.
+        """
 
     def ego(self) -> EgoReading:
         """The ego's pose, velocity, gear and rpm now."""

@@ -62,6 +62,7 @@ class EgoVehicle(Vehicle):
         self.model = model
         self.state = state
         self.controls = (0.0, 0.0, 0.0)
+        self.off_road = False
 
     @property
     def lane_index(self):  # type: ignore[override]
@@ -90,7 +91,7 @@ class EgoVehicle(Vehicle):
 
     def step(self, dt: float) -> None:
         st = self.state
-        self.model.step(st, *self.controls, dt)
+        self.model.step(st, *self.controls, dt, self.off_road)
         if self.impact is not None:  # highway-env's collision response
             st.x += float(self.impact[0])
             st.y += float(self.impact[1])
@@ -184,9 +185,10 @@ class HighwayBackend:
         vehicle.target_speed = speed
         return vehicle
 
-    def step(self, steer: float, accel: float, brake: float) -> None:
+    def step(self, steer: float, accel: float, brake: float, off_road: bool = False) -> None:
         road, ego = self.road, self.ego_vehicle
         ego.controls = (steer, accel, brake)
+        ego.off_road = off_road
         for _ in range(self.substeps):
             road.act()
             road.step(self.sim_dt)

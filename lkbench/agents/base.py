@@ -1,0 +1,82 @@
+"""What every agent offers, and hyperparameters as data.
+
+Hyperparameters live in one YAML file per algorithm (``lkbench/hyperparams/<algo>.yml``)
+with a ``default`` entry and optional entries per scenario; ``--hp key=value``
+overrides them. Each algorithm declares its hyperparameters as a frozen dataclass, so
+an unknown key is an error, never silently ignored.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import yaml
+
+from lkbench.env import LaneKeepingEnv
+from lkbench.scr import SCRState
+
+#: Called after every training step with the number of steps so far; returning
+#: False stops training.
+StepCallback = Callable[[int], bool]
+
+
+class TrainingDiverged(RuntimeError):
+    """A NaN or infinity appeared in an observation, an action or a loss."""
+
+
+class Agent(Protocol):
+    """A learning agent: trains on an env, then acts deterministically."""
+
+    def learn(self, total_steps: int, callback: StepCallback) -> None:
+        """Train for ``total_steps`` env steps (the env was given at construction)."""
+
+    def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
+        """The deterministic SCR action (steer, accel, brake) for an observation."""
+
+    def save(self, directory: Path) -> Path:
+        """Write the model into ``directory``; return the file."""
+
+
+AgentFactory = Callable[[LaneKeepingEnv, Any, int], Agent]
+AgentLoader = Callable[[Path, LaneKeepingEnv, Any], Agent]
+
+
+def load_hyperparameters(
+    algo: str, scenario: str, overrides: Mapping[str, Any], schema: type
+) -> Any:
+    """The resolved hyperparameters: YAML default < YAML scenario entry < overrides."""
+    path = Path(str(resources.files("lkbench.hyperparams") / f"{algo}.yml"))
+    table = yaml.safe_load(path.read_text()) or {}
+    values: dict[str, Any] = dict(table.get("default") or {})
+    values.update(table.get(scenario) or {})
+    values.update(overrides)
+    known = {f.name for f in dataclasses.fields(schema)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ValueError(
+            f"unknown hyperparameter(s) {', '.join(unknown)} for {algo}; "
+            f"known: {', '.join(sorted(known))}"
+        )
+    return schema(**values)
+
+
+def parse_overrides(pairs: list[str]) -> dict[str, Any]:
+    """``["lr=1e-3", "net_arch=[64, 64]"]`` -> typed values (parsed as YAML)."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--hp takes key=value, got {pair!r}")
+        out[key.strip()] = yaml.safe_load(value)
+    return out
+
+
+def check_finite(what: str, value: np.ndarray | float, step: int) -> None:
+    """Stop training at the first NaN or infinity, naming what and the step."""
+    if not np.all(np.isfinite(value)):
+        raise TrainingDiverged(f"{what} is not finite at training step {step}: {value}")

@@ -1,0 +1,132 @@
+"""Hyperparameters of every algorithm, one frozen dataclass each (no torch import).
+
+The YAML files in ``lkbench/hyperparams`` set them per scenario; a key that is not a
+field here is an error. Each field's docstring says what it does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class QLearningParams:
+    """Hyperparameters of tile-coded Q-learning."""
+
+    total_steps: int = 50_000
+    """Training budget in env steps."""
+    inputs: dict[str, list[float]] = field(
+        default_factory=lambda: {
+            "trackPos": [-1.2, 1.2],
+            "angle": [-0.3, 0.3],
+            "speedX": [0.0, 0.35],
+        }
+    )
+    """Observation entries tiled, each with its [low, high] in observation units
+    (values outside fall in the border tiles)."""
+    tiles: int = 8
+    """Tiles per input per tiling."""
+    tilings: int = 8
+    """Offset tilings."""
+    table_size: int = 65536
+    """Entries of the hashed weight table (per action)."""
+    alpha: float = 0.2
+    """Step size, shared over the tilings."""
+    gamma: float = 0.98
+    """Discount."""
+    epsilon_start: float = 1.0
+    epsilon_end: float = 0.02
+    epsilon_fraction: float = 0.5
+    """Share of total_steps over which epsilon falls linearly from start to end."""
+    steer_tiles: int = 7
+    """Steering values of the action tiles (times accel / coast / brake)."""
+
+
+@dataclass(frozen=True)
+class DQNParams:
+    """Tiled DQN with replay memory and target network (SB3 DQN's arguments)."""
+
+    total_steps: int = 30_000
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    learning_rate: float = 1e-3
+    buffer_size: int = 50_000
+    learning_starts: int = 1_000
+    batch_size: int = 64
+    gamma: float = 0.98
+    train_freq: int = 1
+    gradient_steps: int = 1
+    target_update_interval: int = 500
+    exploration_fraction: float = 0.3
+    exploration_initial_eps: float = 1.0
+    exploration_final_eps: float = 0.02
+    steer_tiles: int = 7
+    """Steering values of the action tiles (times accel / coast / brake)."""
+
+
+@dataclass(frozen=True)
+class DQNNoReplayParams:
+    """Tiled DQN without replay memory or target network: no buffer, batch or target
+    settings exist to set (see the module docstring for how SB3 is configured)."""
+
+    total_steps: int = 30_000
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    learning_rate: float = 1e-3
+    gamma: float = 0.98
+    exploration_fraction: float = 0.3
+    exploration_initial_eps: float = 1.0
+    exploration_final_eps: float = 0.02
+    steer_tiles: int = 7
+
+
+@dataclass(frozen=True)
+class DDACParams:
+    """DDAC: DDPG with Ornstein-Uhlenbeck exploration (SB3 DDPG's arguments)."""
+
+    total_steps: int = 20_000
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    learning_rate: float = 1e-3
+    buffer_size: int = 100_000
+    learning_starts: int = 1_000
+    batch_size: int = 64
+    gamma: float = 0.98
+    tau: float = 0.005
+    train_freq: int = 1
+    gradient_steps: int = 1
+    noise_sigma: list[float] = field(default_factory=lambda: [0.3, 0.3, 0.1])
+    """OU noise scale per action (steer, accel, brake), in SB3's [-1, 1] action units."""
+    noise_theta: float = 0.15
+    """OU mean reversion per step."""
+
+
+@dataclass(frozen=True)
+class TD3Params:
+    """TD3 (SB3's arguments); Gaussian target smoothing as SB3's defaults."""
+
+    total_steps: int = 20_000
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    learning_rate: float = 1e-3
+    buffer_size: int = 100_000
+    learning_starts: int = 1_000
+    batch_size: int = 64
+    gamma: float = 0.98
+    tau: float = 0.005
+    train_freq: int = 1
+    gradient_steps: int = 1
+    noise_sigma: list[float] = field(default_factory=lambda: [0.3, 0.3, 0.1])
+    noise_theta: float = 0.15
+
+
+@dataclass(frozen=True)
+class SACParams:
+    """SAC (SB3's arguments), automatic entropy tuning."""
+
+    total_steps: int = 20_000
+    net_arch: list[int] = field(default_factory=lambda: [64, 64])
+    learning_rate: float = 1e-3
+    buffer_size: int = 100_000
+    learning_starts: int = 1_000
+    batch_size: int = 64
+    gamma: float = 0.98
+    tau: float = 0.005
+    train_freq: int = 1
+    gradient_steps: int = 1

@@ -1,0 +1,110 @@
+"""Tile-coded Q-learning: the paper's tabular learner, in numpy (no maintained library
+does this).
+
+State: Sutton-style tile coding over a few named observation entries (trackPos,
+angle, speedX by default), several offset tilings hashed into a fixed-size table.
+Actions: the shared :class:`ActionTiles`. Q(s, a) is linear in the active tiles;
+epsilon-greedy with a linear schedule; the one-step Q-learning update
+
+    Q(s, a) += alpha / tilings * (r + gamma * max_a' Q(s', a') - Q(s, a))
+
+(no bootstrap from terminal states; truncation bootstraps, as it is not an end).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench.agents.base import StepCallback, check_finite
+from lkbench.agents.params import QLearningParams
+from lkbench.agents.tiles import ActionTiles, TileCoder
+from lkbench.env import LaneKeepingEnv
+from lkbench.scr import SCRState
+
+
+class QLearningAgent:
+    """Tile-coded linear Q-learning over action tiles."""
+
+    def __init__(self, env: gym.Env, params: QLearningParams, seed: int) -> None:
+        self.env = env
+        self.params = params
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+        self.actions = ActionTiles(params.steer_tiles)
+        names = list(params.inputs)
+        features = env.unwrapped.features
+        self._index = np.array([features.index(n) for n in names])
+        bounds = np.array([params.inputs[n] for n in names], dtype=np.float64)
+        self.coder = TileCoder(
+            bounds[:, 0], bounds[:, 1], params.tiles, params.tilings, params.table_size
+        )
+        self.weights = np.zeros((params.table_size, self.actions.n))
+        self._low, self._high = bounds[:, 0], bounds[:, 1]
+
+    def _tiles(self, obs: np.ndarray) -> np.ndarray:
+        x = np.clip(obs[self._index], self._low, self._high)
+        return self.coder.active(x)
+
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        return self.weights[self._tiles(obs)].sum(axis=0)
+
+    def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
+        return self.actions.action(int(np.argmax(self.q_values(observation))))
+
+    def _epsilon(self, step: int) -> float:
+        p = self.params
+        span = max(1.0, p.epsilon_fraction * p.total_steps)
+        frac = min(1.0, step / span)
+        return p.epsilon_start + frac * (p.epsilon_end - p.epsilon_start)
+
+    def learn(self, total_steps: int, callback: StepCallback) -> None:
+        p = self.params
+        env = self.env
+        step_size = p.alpha / p.tilings
+        obs, _ = env.reset(seed=self.seed)
+        tiles = self._tiles(obs)
+        for step in range(1, total_steps + 1):
+            q = self.weights[tiles].sum(axis=0)
+            if self.rng.uniform() < self._epsilon(step):
+                a = int(self.rng.integers(self.actions.n))
+            else:
+                a = int(np.argmax(q))
+            obs, reward, terminated, truncated, _ = env.step(self.actions.action(a))
+            check_finite("observation", obs, step)
+            next_tiles = self._tiles(obs)
+            target = reward
+            if not terminated:
+                target += p.gamma * float(self.weights[next_tiles].sum(axis=0).max())
+            error = target - q[a]
+            self.weights[tiles, a] += step_size * error
+            check_finite("Q-value update", self.weights[tiles, a], step)
+            tiles = next_tiles
+            if terminated or truncated:
+                obs, _ = env.reset()
+                tiles = self._tiles(obs)
+            if not callback(step):
+                return
+
+    def save(self, directory: Path) -> Path:
+        path = directory / "qlearn.npz"
+        np.savez_compressed(path, weights=self.weights, params=json.dumps(asdict(self.params)))
+        return path
+
+    @classmethod
+    def load(cls, directory: Path, env: LaneKeepingEnv, params: QLearningParams) -> QLearningAgent:
+        data = np.load(directory / "qlearn.npz")
+        agent = cls(env, params, seed=0)
+        agent.weights = data["weights"]
+        return agent
+
+
+def make_qlearn(
+    env: LaneKeepingEnv, params: QLearningParams, seed: int, tensorboard: str | None = None
+) -> QLearningAgent:
+    """The registry's constructor (Q-learning logs no TensorBoard scalars)."""
+    return QLearningAgent(env, params, seed)

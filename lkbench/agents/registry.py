@@ -1,0 +1,92 @@
+"""Algorithms by name: their hyperparameters, how to build one, how to load one."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import import_module
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from lkbench.agents import params as P
+from lkbench.agents.base import Agent
+from lkbench.registry import lookup
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One contestant: what it is, its hyperparameter schema, where its code lives."""
+
+    name: str
+    description: str
+    params: type
+    maker: str
+    """``module:function`` building an agent from (env, params, seed, tensorboard)."""
+    discrete: bool
+
+    def make(self, env: gym.Env, params: Any, seed: int, tensorboard: str | None) -> Agent:
+        module, fn = self.maker.split(":")
+        return getattr(import_module(module), fn)(env, params, seed, tensorboard)
+
+    def load(self, directory: Path, env: gym.Env, params: Any) -> Agent:
+        if self.name == "qlearn":
+            from lkbench.agents.qlearn import QLearningAgent
+
+            return QLearningAgent.load(directory, env, params)
+        from lkbench.agents.sb3 import load_sb3
+
+        return load_sb3(self.name, directory, env, params)
+
+
+ALGORITHMS: dict[str, Algorithm] = {
+    a.name: a
+    for a in (
+        Algorithm(
+            "qlearn",
+            "tile-coded Q-learning (the paper's tabular learner)",
+            P.QLearningParams,
+            "lkbench.agents.qlearn:make_qlearn",
+            True,
+        ),
+        Algorithm(
+            "dqn",
+            "tiled DQN with replay memory and target network",
+            P.DQNParams,
+            "lkbench.agents.sb3:make_dqn",
+            True,
+        ),
+        Algorithm(
+            "dqn-noreplay",
+            "tiled DQN without replay memory (the paper's finding)",
+            P.DQNNoReplayParams,
+            "lkbench.agents.sb3:make_dqn_noreplay",
+            True,
+        ),
+        Algorithm(
+            "ddac",
+            "deep deterministic actor-critic: DDPG with stateful OU noise",
+            P.DDACParams,
+            "lkbench.agents.sb3:make_ddac",
+            False,
+        ),
+        Algorithm(
+            "td3",
+            "TD3 (2018), a modern reference",
+            P.TD3Params,
+            "lkbench.agents.sb3:make_td3",
+            False,
+        ),
+        Algorithm(
+            "sac",
+            "SAC (2018), a modern reference",
+            P.SACParams,
+            "lkbench.agents.sb3:make_sac",
+            False,
+        ),
+    )
+}
+
+
+def algorithm(name: str) -> Algorithm:
+    return lookup(ALGORITHMS, name, "algorithm")

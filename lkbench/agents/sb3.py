@@ -1,0 +1,203 @@
+"""Stable-Baselines3 agents: tiled DQN (with and without replay), DDAC, TD3, SAC.
+
+- ``dqn``: SB3 DQN over the shared action tiles, with its replay memory and target
+  network.
+- ``dqn-noreplay``: the paper's variant without replay memory. In SB3 terms: a replay
+  buffer of ONE transition and batches of one (every gradient step uses the latest
+  transition, once), and the target network overwritten by the online network after
+  every update (``target_update_interval=1``, ``tau=1``), i.e. no target network
+  either: plain online Q-learning with a network.
+- ``ddac``: the paper's deep deterministic actor-critic, SB3's DDPG with a stateful
+  Ornstein-Uhlenbeck exploration noise (SB3's ``OrnsteinUhlenbeckActionNoise`` keeps
+  its previous value and is reset at every episode end; the best-known TORCS DDPG
+  client's "OU" noise had no state). Small networks ([64, 64]) by default: on this
+  CPU they train about 3x faster than the [400, 300] of the DDPG paper.
+- ``td3``, ``sac``: modern references on the same continuous actions.
+
+torch runs one thread per process (``lkbench.agents`` sets OMP_NUM_THREADS before
+torch loads; ``torch.set_num_threads(1)`` here).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import DDPG, DQN, SAC, TD3
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+
+from lkbench.agents.base import StepCallback, check_finite
+from lkbench.agents.params import DDACParams, DQNNoReplayParams, DQNParams, SACParams, TD3Params
+from lkbench.agents.tiles import ActionTiles
+from lkbench.scr import SCRState
+
+torch.set_num_threads(1)
+
+MODEL_FILE = "model.zip"
+
+
+class TiledActions(gym.ActionWrapper):
+    """Discrete(n) actions -> the SCR action of each tile."""
+
+    def __init__(self, env: gym.Env, tiles: ActionTiles) -> None:
+        super().__init__(env)
+        self.tiles = tiles
+        self.action_space = gym.spaces.Discrete(tiles.n)
+
+    def action(self, action: int) -> np.ndarray:
+        return self.tiles.action(int(action))
+
+
+class _Bridge(BaseCallback):
+    """Our per-step callback and the NaN guard, inside SB3's training loop."""
+
+    def __init__(self, callback: StepCallback) -> None:
+        super().__init__()
+        self.callback = callback
+
+    def _on_step(self) -> bool:
+        step = self.num_timesteps
+        check_finite("action", np.asarray(self.locals.get("actions", 0.0), dtype=float), step)
+        for key, value in self.model.logger.name_to_value.items():
+            if "loss" in key:
+                check_finite(key, value, step)
+        return self.callback(step)
+
+
+class SB3Agent:
+    """An SB3 model behind lkbench's Agent interface."""
+
+    def __init__(self, model: BaseAlgorithm, tiles: ActionTiles | None) -> None:
+        self.model = model
+        self.tiles = tiles
+
+    def learn(self, total_steps: int, callback: StepCallback) -> None:
+        self.model.learn(total_timesteps=total_steps, callback=_Bridge(callback))
+
+    def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
+        action, _ = self.model.predict(observation, deterministic=True)
+        if self.tiles is not None:
+            return self.tiles.action(int(action))
+        return np.asarray(action, dtype=np.float32)
+
+    def save(self, directory: Path) -> Path:
+        path = directory / MODEL_FILE
+        self.model.save(path)
+        return path
+
+
+def _common(params: Any, seed: int, tensorboard: str | None) -> dict[str, Any]:
+    return {
+        "learning_rate": params.learning_rate,
+        "gamma": params.gamma,
+        "policy_kwargs": {"net_arch": list(params.net_arch)},
+        "seed": seed,
+        "device": "cpu",
+        "verbose": 0,
+        "tensorboard_log": tensorboard,
+    }
+
+
+def _ou_noise(params: DDACParams | TD3Params) -> OrnsteinUhlenbeckActionNoise:
+    sigma = np.asarray(params.noise_sigma, dtype=np.float64)
+    return OrnsteinUhlenbeckActionNoise(
+        mean=np.zeros(3), sigma=sigma, theta=params.noise_theta, dt=1.0
+    )
+
+
+def _off_policy(params: Any) -> dict[str, Any]:
+    return {
+        "buffer_size": params.buffer_size,
+        "learning_starts": params.learning_starts,
+        "batch_size": params.batch_size,
+        "train_freq": params.train_freq,
+        "gradient_steps": params.gradient_steps,
+    }
+
+
+def make_dqn(env: gym.Env, params: DQNParams, seed: int, tensorboard: str | None = None):
+    tiles = ActionTiles(params.steer_tiles)
+    model = DQN(
+        "MlpPolicy",
+        TiledActions(env, tiles),
+        target_update_interval=params.target_update_interval,
+        exploration_fraction=params.exploration_fraction,
+        exploration_initial_eps=params.exploration_initial_eps,
+        exploration_final_eps=params.exploration_final_eps,
+        **_off_policy(params),
+        **_common(params, seed, tensorboard),
+    )
+    return SB3Agent(model, tiles)
+
+
+def make_dqn_noreplay(
+    env: gym.Env, params: DQNNoReplayParams, seed: int, tensorboard: str | None = None
+):
+    tiles = ActionTiles(params.steer_tiles)
+    model = DQN(
+        "MlpPolicy",
+        TiledActions(env, tiles),
+        buffer_size=1,
+        batch_size=1,
+        learning_starts=1,
+        train_freq=1,
+        gradient_steps=1,
+        target_update_interval=1,
+        tau=1.0,
+        exploration_fraction=params.exploration_fraction,
+        exploration_initial_eps=params.exploration_initial_eps,
+        exploration_final_eps=params.exploration_final_eps,
+        **_common(params, seed, tensorboard),
+    )
+    return SB3Agent(model, tiles)
+
+
+def make_ddac(env: gym.Env, params: DDACParams, seed: int, tensorboard: str | None = None):
+    model = DDPG(
+        "MlpPolicy",
+        env,
+        tau=params.tau,
+        action_noise=_ou_noise(params),
+        **_off_policy(params),
+        **_common(params, seed, tensorboard),
+    )
+    return SB3Agent(model, None)
+
+
+def make_td3(env: gym.Env, params: TD3Params, seed: int, tensorboard: str | None = None):
+    model = TD3(
+        "MlpPolicy",
+        env,
+        tau=params.tau,
+        action_noise=_ou_noise(params),
+        **_off_policy(params),
+        **_common(params, seed, tensorboard),
+    )
+    return SB3Agent(model, None)
+
+
+def make_sac(env: gym.Env, params: SACParams, seed: int, tensorboard: str | None = None):
+    model = SAC(
+        "MlpPolicy",
+        env,
+        tau=params.tau,
+        **_off_policy(params),
+        **_common(params, seed, tensorboard),
+    )
+    return SB3Agent(model, None)
+
+
+_CLASSES = {"dqn": DQN, "dqn-noreplay": DQN, "ddac": DDPG, "td3": TD3, "sac": SAC}
+
+
+def load_sb3(algo: str, directory: Path, env: gym.Env, params: Any) -> SB3Agent:
+    """A saved SB3 agent, for evaluation."""
+    tiles = ActionTiles(params.steer_tiles) if algo.startswith("dqn") else None
+    wrapped = TiledActions(env, tiles) if tiles is not None else env
+    model = _CLASSES[algo].load(directory / MODEL_FILE, env=wrapped, device="cpu")
+    return SB3Agent(model, tiles)

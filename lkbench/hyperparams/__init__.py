@@ -1,0 +1,1 @@
+"""Hyperparameters as data: one YAML file per algorithm, keyed by scenario."""

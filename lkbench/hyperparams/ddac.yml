@@ -1,0 +1,12 @@
+# DDAC (DDPG + stateful OU noise). Keys: the fields of lkbench.agents.params.DDACParams.
+default:
+  total_steps: 20000
+  net_arch: [64, 64]
+  learning_rate: 0.001
+  buffer_size: 100000
+  learning_starts: 1000
+  batch_size: 64
+  gamma: 0.98
+  tau: 0.005
+  noise_sigma: [0.3, 0.3, 0.1]
+  noise_theta: 0.15

@@ -1,0 +1,8 @@
+# TD3. Keys: the fields of lkbench.agents.params.TD3Params.
+default:
+  total_steps: 20000
+  net_arch: [64, 64]
+  learning_rate: 0.001
+  learning_starts: 1000
+  gamma: 0.98
+  noise_sigma: [0.3, 0.3, 0.1]

@@ -1,0 +1,207 @@
+"""One training cell: (algorithm, scenario, termination, seed) -> a run directory.
+
+A run directory holds ``config.json`` (the resolved configuration, the command, the
+git commit, package versions, the machine), ``episodes.csv`` (one row per training
+episode, written as episodes end), the model, and ``summary.json`` (the convergence
+episode: the first training episode that completes the scenario's learned laps).
+``summary.json`` is written last: a directory without it is an unfinished run.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench import scenario as scenario_io
+from lkbench.agents.base import load_hyperparameters
+from lkbench.agents.registry import algorithm
+from lkbench.env import LaneKeepingEnv
+from lkbench.metrics import EpisodeMetrics
+from lkbench.runinfo import run_info
+
+EPISODE_FIELDS = (
+    "episode", "steps", "total_steps", "return", "laps", "distance_m", "cause",
+    "mean_abs_track_pos", "off_track_share", "collisions", "steer_rate_straight",
+    "steer_rate_curve", "wall_time_s",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that defines a training run (written to config.json)."""
+
+    algo: str
+    scenario: str
+    out: Path
+    termination: str = "none"
+    seed: int = 0
+    steps: int | None = None
+    """Training budget in env steps; None takes the hyperparameters' total_steps."""
+    hp: dict[str, Any] = field(default_factory=dict)
+    """Hyperparameter overrides (``--hp key=value``)."""
+    features: str | None = None
+    """Feature set; None takes the scenario's."""
+    reward: str = "progress"
+    learned_laps: int | None = None
+    """Laps that count as learned; None takes the scenario's (quick runs use fewer)."""
+    max_episode_steps: int | None = None
+    """Episode step limit; None takes the scenario's."""
+    tensorboard: str | None = None
+
+
+def make_env(cfg: dict[str, Any] | TrainConfig, scenario: str | None = None) -> LaneKeepingEnv:
+    """The env of a run configuration (optionally on another scenario)."""
+    c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
+    sc = scenario_io.load(scenario or c["scenario"])
+    if c.get("learned_laps"):
+        sc = dataclasses.replace(
+            sc, episode=dataclasses.replace(sc.episode, learned_laps=c["learned_laps"])
+        )
+    return LaneKeepingEnv(
+        sc,
+        termination=c["termination"],
+        features=c.get("features"),
+        reward=c["reward"],
+        max_steps=c.get("max_episode_steps"),
+    )
+
+
+class EpisodeLog(gym.Wrapper):
+    """Appends one row to episodes.csv at the end of every training episode."""
+
+    def __init__(
+        self,
+        env: LaneKeepingEnv,
+        path: Path,
+        on_episode: Callable[[dict[str, Any]], None] | None = None,
+    ) -> None:
+        super().__init__(env)
+        self._file = path.open("w", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=EPISODE_FIELDS)
+        self._writer.writeheader()
+        self._on_episode = on_episode
+        self._episode = 0
+        self._total_steps = 0
+        self._start = time.perf_counter()
+        self._metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+
+    def reset(self, **kwargs: Any):
+        self._metrics = EpisodeMetrics(self.env.unwrapped.scenario.episode.policy_dt)
+        return self.env.reset(**kwargs)
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._total_steps += 1
+        self._metrics.update(info["scr"], float(action[0]), reward, info["termination"])
+        if terminated or truncated:
+            row = {k: v for k, v in self._metrics.summary().items() if k in EPISODE_FIELDS}
+            row.update(
+                episode=self._episode,
+                total_steps=self._total_steps,
+                wall_time_s=round(time.perf_counter() - self._start, 3),
+            )
+            self._writer.writerow(row)
+            self._file.flush()
+            if self._on_episode is not None:
+                self._on_episode(row)
+            self._episode += 1
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        self._file.close()
+        super().close()
+
+
+@dataclass
+class Convergence:
+    """Watches episode rows for the first one that completes the learned laps."""
+
+    learned_laps: int
+    episode: int | None = None
+    step: int | None = None
+    episodes: int = 0
+    best_laps: int = 0
+    last: dict[str, Any] = field(default_factory=dict)
+
+    def __call__(self, row: dict[str, Any]) -> None:
+        self.episodes += 1
+        self.best_laps = max(self.best_laps, int(row["laps"]))
+        self.last = row
+        if self.episode is None and row["laps"] >= self.learned_laps:
+            self.episode, self.step = int(row["episode"]), int(row["total_steps"])
+
+
+def train(
+    config: TrainConfig,
+    on_step: Callable[[int, Convergence], None] | None = None,
+) -> dict[str, Any]:
+    """Train one cell into ``config.out``; return the summary (also summary.json)."""
+    algo = algorithm(config.algo)
+    env = make_env(config)
+    params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
+    total = config.steps or params.total_steps
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").unlink(missing_ok=True)
+    resolved = dataclasses.asdict(config) | {
+        "out": str(out),
+        "steps": total,
+        "scenario_file": env.scenario.source,
+        "features": env.features.name,
+        "learned_laps": env.scenario.episode.learned_laps,
+        "max_episode_steps": env.max_steps,
+        "hyperparameters": dataclasses.asdict(params),
+    }
+    (out / "config.json").write_text(json.dumps(resolved | {"run": run_info()}, indent=2))
+
+    convergence = Convergence(env.scenario.episode.learned_laps)
+    logged = EpisodeLog(env, out / "episodes.csv", convergence)
+    agent = algo.make(logged, params, config.seed, config.tensorboard)
+    start = time.perf_counter()
+
+    def callback(step: int) -> bool:
+        if on_step is not None:
+            on_step(step, convergence)
+        return True
+
+    try:
+        agent.learn(total, callback)
+    finally:
+        logged.close()
+    elapsed = time.perf_counter() - start
+    model = agent.save(out)
+    summary = {
+        "algo": config.algo,
+        "scenario": env.scenario.name,
+        "termination": config.termination,
+        "seed": config.seed,
+        "steps": total,
+        "episodes": convergence.episodes,
+        "learned_laps": convergence.learned_laps,
+        "converged_episode": convergence.episode,
+        "converged_step": convergence.step,
+        "best_laps": convergence.best_laps,
+        "wall_time_s": round(elapsed, 2),
+        "steps_per_s": round(total / elapsed, 1),
+        "model": model.name,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def load_run(run_dir: Path) -> tuple[dict[str, Any], Any]:
+    """A finished run's config and its trained agent (on the run's own env)."""
+    cfg = json.loads((run_dir / "config.json").read_text())
+    algo = algorithm(cfg["algo"])
+    params = algo.params(**cfg["hyperparameters"])
+    env = make_env(cfg)
+    return cfg, algo.load(run_dir, env, params)

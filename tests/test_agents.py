@@ -1,0 +1,188 @@
+"""The agents: tiles, hyperparameters, training and evaluation from the CLI."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lkbench.agents.base import TrainingDiverged, load_hyperparameters, parse_overrides
+from lkbench.agents.params import DDACParams, QLearningParams
+from lkbench.agents.registry import ALGORITHMS
+from lkbench.agents.tiles import ActionTiles, TileCoder
+from lkbench.evaluation import evaluate
+from lkbench.train import TrainConfig, load_run, make_env, train
+
+#: Tiny budgets: SB3's replay algorithms start learning after 100 steps here.
+TINY = {
+    "qlearn": {},
+    "dqn": {"learning_starts": 100},
+    "dqn-noreplay": {},
+    "ddac": {"learning_starts": 100},
+    "td3": {"learning_starts": 100},
+    "sac": {"learning_starts": 100},
+}
+
+
+def test_action_tiles_grid_and_snap():
+    tiles = ActionTiles(7)
+    assert tiles.n == 21
+    assert np.allclose(tiles.action(0), [-1.0, 1.0, 0.0])  # full right, throttle
+    assert np.allclose(tiles.action(20), [1.0, 0.0, 1.0])  # full left, brake
+    assert tiles.snap(np.array([0.05, 0.9, 0.1])) == 9  # straight ahead, throttle
+    for i in range(tiles.n):
+        assert tiles.snap(tiles.action(i)) == i
+
+
+def test_tile_coder_generalises_locally():
+    coder = TileCoder(np.zeros(2), np.ones(2), tiles=8, tilings=8, size=4096)
+    a = coder.active(np.array([0.5, 0.5]))
+    near = coder.active(np.array([0.51, 0.5]))
+    far = coder.active(np.array([0.1, 0.9]))
+    assert len(a) == 8 and np.array_equal(a, coder.active(np.array([0.5, 0.5])))
+    assert len(set(a) & set(near)) >= 6
+    assert len(set(a) & set(far)) == 0
+
+
+def test_hyperparameters_resolve_and_reject_unknown_keys():
+    params = load_hyperparameters("ddac", "racetrack", {"learning_rate": 3e-4}, DDACParams)
+    assert params.learning_rate == 3e-4 and params.net_arch == [64, 64]
+    with pytest.raises(ValueError, match="unknown hyperparameter.*lerning_rate"):
+        load_hyperparameters("ddac", "racetrack", {"lerning_rate": 1.0}, DDACParams)
+    for name, algo in ALGORITHMS.items():
+        assert load_hyperparameters(name, "racetrack", {}, algo.params).total_steps > 0
+
+
+def test_overrides_are_typed():
+    assert parse_overrides(["alpha=0.5", "net_arch=[32, 32]", "tiles=4"]) == {
+        "alpha": 0.5,
+        "net_arch": [32, 32],
+        "tiles": 4,
+    }
+    with pytest.raises(ValueError, match="key=value"):
+        parse_overrides(["alpha"])
+
+
+def _episodes(run: Path) -> list[dict]:
+    with (run / "episodes.csv").open() as f:
+        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(f)]
+
+
+def _tiny_config(algo: str, out: Path, steps: int = 400, seed: int = 0) -> TrainConfig:
+    return TrainConfig(
+        algo=algo,
+        scenario="racetrack",
+        out=out,
+        seed=seed,
+        steps=steps,
+        hp=TINY[algo],
+        max_episode_steps=120,
+        learned_laps=1,
+    )
+
+
+@pytest.mark.parametrize("algo", ["qlearn", "dqn", "ddac"])
+def test_same_seed_same_episodes(tmp_path, algo):
+    for name in ("a", "b"):
+        train(_tiny_config(algo, tmp_path / name, seed=7))
+    rows_a, rows_b = _episodes(tmp_path / "a"), _episodes(tmp_path / "b")
+    assert len(rows_a) >= 3
+    assert rows_a == rows_b
+
+
+@pytest.mark.parametrize("algo", sorted(ALGORITHMS))
+def test_saved_model_reloads_and_evaluates_to_the_same_numbers(tmp_path, algo):
+    run = tmp_path / algo
+    summary = train(_tiny_config(algo, run))
+    assert summary["episodes"] >= 1
+    assert (run / summary["model"]).is_file()
+    cfg, agent = load_run(run)
+    first = evaluate(make_env(cfg), agent, episodes=1)
+    cfg, again = load_run(run)
+    second = evaluate(make_env(cfg), again, episodes=1)
+    assert first["per_episode"] == second["per_episode"]
+
+
+def test_cli_train_then_eval(tmp_path):
+    run = tmp_path / "run"
+    cmd = [sys.executable, "-m", "lkbench"]
+    trained = subprocess.run(
+        [
+            *cmd,
+            "train",
+            "--algo",
+            "dqn",
+            "--scenario",
+            "racetrack",
+            "--out",
+            str(run),
+            "--steps",
+            "300",
+            "--hp",
+            "learning_starts=100",
+            "--max-episode-steps",
+            "100",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert trained.returncode == 0, trained.stderr
+    config = json.loads((run / "config.json").read_text())
+    assert config["run"]["versions"]["stable-baselines3"]
+    assert config["hyperparameters"]["learning_starts"] == 100
+    evaluated = subprocess.run(
+        [*cmd, "eval", str(run), "--episodes", "2"], capture_output=True, text=True, timeout=300
+    )
+    assert evaluated.returncode == 0, evaluated.stderr
+    result = json.loads((run / "eval.json").read_text())
+    assert result["seeds"] == [1_000_000, 1_000_001]
+    assert len(result["per_episode"]) == 2
+    header = (run / "trajectory.csv").read_text().splitlines()[0]
+    assert header.startswith("step,x,y,s,trackPos,steer")
+
+
+def test_cli_rejects_unknown_hyperparameters_and_algorithms(tmp_path):
+    cmd = [
+        sys.executable,
+        "-m",
+        "lkbench",
+        "train",
+        "--scenario",
+        "racetrack",
+        "--out",
+        str(tmp_path / "x"),
+        "--steps",
+        "10",
+    ]
+    bad_hp = subprocess.run(
+        [*cmd, "--algo", "qlearn", "--hp", "alpah=0.1"], capture_output=True, text=True, timeout=120
+    )
+    assert bad_hp.returncode == 2 and "unknown hyperparameter(s) alpah" in bad_hp.stderr
+    bad_algo = subprocess.run([*cmd, "--algo", "ppo"], capture_output=True, text=True, timeout=120)
+    assert bad_algo.returncode == 2 and "unknown algorithm 'ppo'" in bad_algo.stderr
+    assert "Traceback" not in bad_hp.stderr + bad_algo.stderr
+
+
+def test_divergence_stops_training_naming_the_step(tmp_path):
+    config = TrainConfig(
+        algo="qlearn",
+        scenario="racetrack",
+        out=tmp_path / "nan",
+        steps=2000,
+        hp={"alpha": 1e308, "epsilon_start": 0.0, "epsilon_end": 0.0},
+    )
+    with pytest.raises(TrainingDiverged, match=r"not finite at training step \d+"):
+        train(config)
+    assert not (tmp_path / "nan" / "summary.json").exists()
+
+
+def test_qlearning_params_defaults_name_observation_entries():
+    env = make_env(_tiny_config("qlearn", Path("unused")).__dict__ | {"out": "unused"})
+    for name in QLearningParams().inputs:
+        env.features.index(name)
