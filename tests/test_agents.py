@@ -52,7 +52,7 @@ def test_tile_coder_generalises_locally():
 def test_hyperparameters_resolve_and_reject_unknown_keys():
     params = load_hyperparameters("ddac", "racetrack", {"learning_rate": 3e-4}, DDACParams)
     assert params.learning_rate == 3e-4 and params.net_arch == [64, 64]
-    with pytest.raises(ValueError, match="unknown hyperparameter.*lerning_rate"):
+    with pytest.raises(ValueError, match=r"unknown hyperparameter.*lerning_rate"):
         load_hyperparameters("ddac", "racetrack", {"lerning_rate": 1.0}, DDACParams)
     for name, algo in ALGORITHMS.items():
         assert load_hyperparameters(name, "racetrack", {}, algo.params).total_steps > 0
