@@ -24,7 +24,7 @@ from highway_env.road.lane import (
 from highway_env.road.road import RoadNetwork
 
 from lkbench.segments import Arc, Pose, Segment, Straight, clothoid_points, trace, turn_sign
-from lkbench.track import Track
+from lkbench.track import Track, track_from_edges
 
 EdgeKey = tuple[str, str]
 
@@ -232,47 +232,18 @@ class RoadTrack:
 def track_from_road(road: HighwayRoad, sample_step: float = 0.5) -> RoadTrack:
     """The Track of a road: the midline between its outermost lane edges.
 
-    The right edge is lane 0 at lateral -w/2, the left edge is the last lane at +w/2
-    (highway-env's lateral axis points left in mathematical coordinates). Lanes of one
-    edge may differ slightly in length and phase (highway-env's racetrack does), so
-    both edges are sampled at the same fraction of their lengths; samples that would
-    step backwards where consecutive lanes overlap are dropped.
+    The right boundary is lane 0 at lateral -w/2, the left one the last lane at +w/2
+    (highway-env's lateral axis points left in mathematical coordinates).
     """
-    points, widths, edges = [], [], []
-    for key in road.loop:
-        lanes = road.network.graph[key[0]][key[1]]
-        inner, outer = lanes[0], lanes[-1]
-        n = max(2, math.ceil(max(inner.length, outer.length) / sample_step))
-        for t in np.arange(n) / n:
-            right = _edge_point(inner, t, -1)
-            left = _edge_point(outer, t, +1)
-            mid = (right + left) / 2.0
-            heading = inner.heading_at(t * inner.length)
-            if points and _behind(points[-1], mid, heading):
-                continue
-            points.append(mid)
-            widths.append(float(np.linalg.norm(left - right)))
-            edges.append(key)
-    # Where the last lane overshoots the start line, drop its samples past the start.
-    while len(points) > 2 and _behind(points[-1], points[0], road_heading(road, 0.0)):
-        points.pop()
-        widths.pop()
-        edges.pop()
-    track = Track(np.array(points), np.array(widths))
-    return RoadTrack(track, tuple(edges[i] for i in track.source_index))
+    pieces = []
+    for a, b in road.loop:
+        lanes = road.network.graph[a][b]
+        pieces.append((_boundary(lanes[0], -1, sample_step), _boundary(lanes[-1], +1, sample_step)))
+    track, piece = track_from_edges(pieces, sample_step)
+    return RoadTrack(track, tuple(road.loop[k] for k in piece))
 
 
-def road_heading(road: HighwayRoad, fraction: float) -> float:
-    """Heading of lane 0 of the first edge at a fraction of its length."""
-    lane = road.network.graph[road.loop[0][0]][road.loop[0][1]][0]
-    return float(lane.heading_at(fraction * lane.length))
-
-
-def _edge_point(lane: AbstractLane, fraction: float, side: int) -> np.ndarray:
-    s = fraction * lane.length
-    return np.asarray(lane.position(s, side * lane.width_at(s) / 2.0), dtype=float)
-
-
-def _behind(last: np.ndarray, point: np.ndarray, heading: float) -> bool:
-    d = point - last
-    return d[0] * math.cos(heading) + d[1] * math.sin(heading) < 0.05
+def _boundary(lane: AbstractLane, side: int, step: float) -> np.ndarray:
+    """A lane's right (side -1) or left (+1) boundary as a polyline."""
+    s = np.linspace(0.0, lane.length, max(2, math.ceil(lane.length / step) + 1))
+    return np.array([lane.position(x, side * lane.width_at(x) / 2.0) for x in s], dtype=float)

@@ -281,6 +281,77 @@ class EdgeSegments:
         return out
 
 
+def polyline_length(points: np.ndarray) -> np.ndarray:
+    """Cumulative arc length at each vertex of an open polyline (starts at 0)."""
+    seg = np.hypot(*np.diff(points, axis=0).T)
+    return np.concatenate(([0.0], np.cumsum(seg)))
+
+
+def sample_polyline(points: np.ndarray, fractions: np.ndarray) -> np.ndarray:
+    """Points at fractions (0..1) of an open polyline's length."""
+    s = polyline_length(points)
+    at = np.asarray(fractions) * s[-1]
+    return np.stack([np.interp(at, s, points[:, 0]), np.interp(at, s, points[:, 1])], axis=1)
+
+
+def offset_polyline(points: np.ndarray, distance: float) -> np.ndarray:
+    """An open polyline shifted ``distance`` metres to its left (negative: right).
+
+    Each vertex moves along the mean of its neighbouring segments' left normals.
+    """
+    d = np.diff(points, axis=0)
+    d /= np.hypot(d[:, 0], d[:, 1])[:, None]
+    normals = np.stack([-d[:, 1], d[:, 0]], axis=1)
+    vertex = np.vstack([normals[:1], (normals[:-1] + normals[1:]) / 2.0, normals[-1:]])
+    vertex /= np.hypot(vertex[:, 0], vertex[:, 1])[:, None]
+    return points + distance * vertex
+
+
+def track_from_edges(
+    edges: list[tuple[np.ndarray, np.ndarray]], sample_step: float = 0.5
+) -> tuple[Track, np.ndarray]:
+    """A closed Track from the right and left boundaries of the pieces of a loop.
+
+    Every simulator describes a lap as consecutive pieces (highway-env edges, SUMO
+    edges), each with a right and a left road boundary (open polylines in driving
+    order). Both boundaries are sampled at the same fractions of their lengths (inner
+    and outer lanes of a curve differ in length) and the axis is their midpoint.
+    Samples that would step backwards, where consecutive pieces overlap or leave a
+    junction's gap, are dropped. Returns the Track and, per centerline point, the
+    index of the piece it lies on.
+    """
+    points: list[np.ndarray] = []
+    widths: list[float] = []
+    piece: list[int] = []
+    for k, (right, left) in enumerate(edges):
+        length = max(polyline_length(right)[-1], polyline_length(left)[-1])
+        n = max(2, math.ceil(length / sample_step))
+        fractions = np.arange(n) / n
+        rs, ls = sample_polyline(right, fractions), sample_polyline(left, fractions)
+        ahead = sample_polyline(right, np.minimum(fractions + 0.5 / n, 1.0)) - rs
+        for r, lft, a in zip(rs, ls, ahead, strict=True):
+            mid = (r + lft) / 2.0
+            if points and _behind(points[-1], mid, a):
+                continue
+            points.append(mid)
+            widths.append(float(np.hypot(*(lft - r))))
+            piece.append(k)
+    first_dir = points[1] - points[0]
+    while len(points) > 2 and _behind(points[-1], points[0], first_dir):
+        points.pop()
+        widths.pop()
+        piece.pop()
+    track = Track(np.array(points), np.array(widths))
+    return track, np.asarray(piece)[track.source_index]
+
+
+def _behind(last: np.ndarray, point: np.ndarray, direction: np.ndarray) -> bool:
+    """Whether ``point`` is less than 5 cm ahead of ``last`` along ``direction``."""
+    norm = math.hypot(direction[0], direction[1])
+    d = point - last
+    return (d[0] * direction[0] + d[1] * direction[1]) < 0.05 * norm
+
+
 def _resample_closed(
     pts: np.ndarray, widths: np.ndarray, spacing: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
