@@ -88,7 +88,7 @@ def scenario_validate(
 def scenario_show(scenario: ScenarioArg) -> None:
     """Print a scenario's summary: length, curvature, curves, lanes, opponents, episode."""
     from lkbench.backends import make_backend
-    from lkbench.scenario import lane_count, load
+    from lkbench.scenario import load
 
     with user_errors():
         sc = load(scenario)
@@ -105,7 +105,7 @@ def scenario_show(scenario: ScenarioArg) -> None:
         ("description", sc.description or "-"),
         ("backend", sc.backend),
         ("lap length", f"{summary['length_m']:.1f} m"),
-        ("road width", f"{summary['width_m']:.1f} m, {lane_count(sc)} lanes"),
+        ("road width", f"{summary['width_m']:.1f} m, {backend.lane_count} lanes"),
         ("curves", f"{summary['curve_share']:.0%} of the lap"),
         ("tightest radius", f"{summary['min_radius_m']:.1f} m"),
         ("curvature range", f"{curvature.min():+.4f} .. {curvature.max():+.4f} 1/m (+ left)"),
@@ -161,12 +161,11 @@ def list_scenarios() -> None:
             sc = load(name)
             backend = make_backend(sc)
             summary = backend.track.summary()
-            lanes = getattr(backend, "road_def", None)
             table.add_row(
                 sc.name,
                 sc.backend,
                 f"{summary['length_m']:.0f}",
-                str(lanes.lane_count if lanes else "?"),
+                str(backend.lane_count),
                 str(sc.opponents.count),
                 f"{summary['curve_share']:.0%}",
                 f"{summary['min_radius_m']:.0f}",
@@ -191,6 +190,7 @@ def drive(
     noisy: Annotated[
         bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")
     ] = False,
+    gui: Annotated[bool, typer.Option(help="Watch in sumo-gui (SUMO scenarios only).")] = False,
 ) -> None:
     """Drive one episode with a scripted policy and report laps, distance, trackPos."""
     from lkbench.drivers import make_policy
@@ -198,7 +198,14 @@ def drive(
     from lkbench.evaluation import run_episode
 
     with user_errors():
-        env = LaneKeepingEnv(scenario, termination=termination, max_steps=steps, noisy=noisy)
+        options = {"gui": True} if gui else {}
+        env = LaneKeepingEnv(
+            scenario,
+            termination=termination,
+            max_steps=steps,
+            noisy=noisy,
+            backend_options=options,
+        )
         pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
     start = time.perf_counter()
     with _progress() as progress:

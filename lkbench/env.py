@@ -44,12 +44,13 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         stuck_grace_steps: int | None = None,
         stuck_speed_kmh: float | None = None,
         beams_deg: Sequence[float] = DEFAULT_BEAMS_DEG,
+        backend_options: dict[str, Any] | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
         ``features`` and ``noisy`` default to the scenario's <sensors>; ``max_steps``
         overrides its step limit; the stuck numbers override the scheme's grace period
-        and speed threshold.
+        and speed threshold. ``backend_options`` go to the backend (SUMO: ``gui``).
         """
         self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         self.termination = termination_scheme(termination).with_options(
@@ -59,7 +60,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.features = feature_set(features or sensors.features)
         self.reward_fn = reward_function(reward)
         self.max_steps = max_steps or self.scenario.episode.max_steps
-        self.backend = make_backend(self.scenario)
+        self.backend = make_backend(self.scenario, **(backend_options or {}))
         self.track = self.backend.track
         self.adapter = SCRAdapter(
             self.track, tuple(beams_deg), sensors.noisy if noisy is None else noisy

@@ -11,14 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lkbench.scenario import Scenario, lane_count
-
-
-def lane_width(backend: object) -> float | None:
-    """Lane width of a backend's road, where it has one."""
-    road = getattr(backend, "road_def", None)
-    return road.lane_width if road is not None else None
-
+from lkbench.scenario import Scenario
 
 CURVE_COLOR = "#d95f02"
 STRAIGHT_COLOR = "#1b9e77"
@@ -54,7 +47,7 @@ def render_scenario(scenario: Scenario, out: str | Path, seed: int = 0) -> Path:
     )
     ax.plot(left[:, 0], left[:, 1], color="black", lw=1.2)
     ax.plot(right[:, 0], right[:, 1], color="black", lw=1.2)
-    _lane_lines(ax, track, lane_count(scenario), lane_width(backend))
+    _lane_lines(ax, track, backend.lane_count)
     _axis_by_label(ax, track)
 
     x0, y0, psi0 = track.pose_at(0.0)
@@ -112,13 +105,11 @@ def _axis_by_label(ax, track) -> None:
             start = i
 
 
-def _lane_lines(ax, track, lanes: int | None, width: float | None) -> None:
-    """Dashed lines between lanes, offset from the axis."""
-    if not lanes or lanes < 2 or width is None:
-        return
+def _lane_lines(ax, track, lanes: int) -> None:
+    """Dashed lines between lanes (of equal width), offset from the axis."""
     normal = np.stack([-np.sin(track.headings), np.cos(track.headings)], axis=1)
     for k in range(1, lanes):
-        offset = -track.widths / 2 + k * width
+        offset = -track.widths / 2 + k * track.widths / lanes
         line = track.points + normal * offset[:, None]
         line = np.vstack([line, line[:1]])
         ax.plot(line[:, 0], line[:, 1], color="white", lw=1, ls=(0, (6, 6)))

@@ -41,6 +41,20 @@ def stadium_track(straight: float, radius: float, width: float) -> Track:
     return Track(np.concatenate(pts), width)
 
 
+def sumo_stadium_track(straight: float, radius: float, width: float) -> Track:
+    """The same stadium as :func:`stadium_track`, built as a SUMO network by netconvert
+    and read back from SUMO's lane shapes (two lanes)."""
+    from lkbench.backends.sumo_network import build_network, track_from_network
+    from lkbench.scenario import Scenario, SegmentTrack
+    from lkbench.segments import Arc, Straight
+
+    half_turn = Arc(radius, 180.0, "left")
+    segments = (Straight(straight), half_turn, Straight(straight), half_turn)
+    scenario = Scenario("stadium", "sumo", SegmentTrack(segments, 2, width / 2))
+    track, _ = track_from_network(build_network(scenario))
+    return track
+
+
 def run_scripted(
     env: LaneKeepingEnv, policy: str = "centerline", seed: int = 0, max_steps: int | None = None
 ) -> EpisodeRecord:

@@ -8,15 +8,17 @@ import numpy as np
 import pytest
 
 from lkbench.scr import KMH, EgoReading, SCRAdapter
-from lkbench.testing import circle_track, stadium_track
+from lkbench.testing import circle_track, stadium_track, sumo_stadium_track
 from lkbench.track import EDGE_TOLERANCE
 
 WIDTH = 10.0
 
 
-@pytest.fixture(scope="module")
-def stadium():
-    return stadium_track(straight=500.0, radius=60.0, width=WIDTH)
+@pytest.fixture(scope="module", params=["points", "sumo"])
+def stadium(request):
+    """The same stadium from a hand-made polyline and as a SUMO network."""
+    build = stadium_track if request.param == "points" else sumo_stadium_track
+    return build(straight=500.0, radius=60.0, width=WIDTH)
 
 
 def read(track, x, y, yaw=0.0, speed=10.0, opponents=()):

@@ -15,11 +15,12 @@ from lkbench.scenario import Scenario
 #: Backend name -> "module:class", imported on first use.
 BACKENDS: dict[str, str] = {
     "highway": "lkbench.backends.highway:HighwayBackend",
+    "sumo": "lkbench.backends.sumo:SumoBackend",
 }
 
 
-def make_backend(scenario: Scenario) -> Backend:
-    """Instantiate the backend a scenario names."""
+def make_backend(scenario: Scenario, **options: object) -> Backend:
+    """Instantiate the backend a scenario names, with backend-specific options."""
     target = lookup(BACKENDS, scenario.backend, "backend")
     module, cls = target.split(":")
-    return getattr(import_module(module), cls)(scenario)
+    return getattr(import_module(module), cls)(scenario, **options)

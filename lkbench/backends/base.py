@@ -20,6 +20,8 @@ class Backend(Protocol):
 
     track: Track
     """The closed track the ego drives, in the simulator's world coordinates."""
+    lane_count: int
+    """Lanes side by side on the road (equal widths), lane 0 the rightmost."""
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start a new episode; all randomness (opponent placement...) from ``rng``."""

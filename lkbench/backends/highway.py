@@ -126,9 +126,12 @@ class LappingIDMVehicle(IDMVehicle):
 class HighwayBackend:
     """A scenario on a highway-env road with IDM opponents."""
 
-    def __init__(self, scenario: Scenario) -> None:
+    def __init__(self, scenario: Scenario, gui: bool = False) -> None:
+        if gui:
+            raise ValueError("the highway backend has no GUI (--gui is for SUMO scenarios)")
         self.scenario = scenario
         self.road_def = build_road(scenario.track)
+        self.lane_count = self.road_def.lane_count
         self.road_track = track_from_road(self.road_def)
         self.track = self.road_track.track
         self.model = VehicleModel(scenario.vehicle)
