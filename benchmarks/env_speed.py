@@ -90,30 +90,56 @@ def adapter_us(env: LaneKeepingEnv, calls: int = 20000) -> float:
     return (time.perf_counter() - start) / calls * 1e6
 
 
+def raw_libsumo(env: LaneKeepingEnv, steps: int) -> float:
+    """Policy steps/s of libsumo alone on a SUMO scenario's network and vehicles:
+    simulationStep plus one moveToXY of the ego per physics step, no lkbench code."""
+    import libsumo
+
+    env.reset(seed=0)
+    backend = env.backend
+    st = backend.ego()
+    start = time.perf_counter()
+    for _ in range(steps * backend.substeps):
+        libsumo.vehicle.moveToXY("ego", "", -1, st.x, st.y, 90.0, keepRoute=2)
+        libsumo.simulationStep()
+    return steps / (time.perf_counter() - start)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawTextHelpFormatter
     )
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--scenario", default="racetrack")
+    parser.add_argument("--sumo-scenario", default="sumo-oval")
     args = parser.parse_args()
     warnings.filterwarnings("ignore")
 
     shipped = highway_env_racetrack(min(args.steps, 600))
-    env = LaneKeepingEnv(args.scenario, termination="none")
-    episodes = record_episodes(env, args.steps)
-    bare = replay(env, episodes, bare=True)
-    env_sps = replay(env, episodes, bare=False)
-    per_call = adapter_us(env)
-    opponents = env.scenario.opponents.count
-    print(f"scenario {args.scenario}: {opponents} opponent(s), 15 Hz physics / 5 Hz policy")
-    print(f"{'what':<48}{'steps/s':>10}")
-    print(f"{'highway-env racetrack-v0 as shipped':<48}{shipped:>10,.0f}")
-    print(f"{'bare physics (highway-env road.act/step)':<48}{bare:>10,.0f}")
-    print(f"{'lkbench env (SCR adapter, features, reward...)':<48}{env_sps:>10,.0f}")
-    print(f"lkbench env / racetrack-v0 as shipped: {env_sps / shipped:.1f}x")
-    print(f"env overhead over bare physics: {bare / env_sps - 1:+.0%}")
-    print(f"SCR adapter: {per_call:.1f} us per call")
+    rows = [("highway-env racetrack-v0 as shipped", shipped)]
+    ratios = []
+    for name in (args.scenario, args.sumo_scenario):
+        env = LaneKeepingEnv(name, termination="none")
+        episodes = record_episodes(env, args.steps)
+        bare = replay(env, episodes, bare=True)
+        env_sps = replay(env, episodes, bare=False)
+        opponents = env.scenario.opponents.count
+        label = f"{name} ({env.scenario.backend}, {opponents} opponents)"
+        if env.scenario.backend == "sumo":
+            rows.append((f"{label}: libsumo alone (step + moveToXY)", raw_libsumo(env, args.steps)))
+        rows.append((f"{label}: backend physics only", bare))
+        rows.append((f"{label}: lkbench env", env_sps))
+        ratios.append((name, env_sps, bare, adapter_us(env)))
+        env.close()
+    print("policy steps per second, 15 Hz physics / 5 Hz policy, centerline driver's actions")
+    for what, sps in rows:
+        print(f"  {what:<66}{sps:>9,.0f}")
+    for name, env_sps, bare, per_call in ratios:
+        print(
+            f"{name}: env / racetrack-v0 as shipped {env_sps / shipped:.1f}x, "
+            f"env overhead over backend physics {bare / env_sps - 1:+.0%}, "
+            f"SCR adapter {per_call:.1f} us per call"
+        )
 
 
 if __name__ == "__main__":

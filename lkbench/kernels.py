@@ -1,8 +1,8 @@
 """Compiled inner loops (numba) for the per-step sensors.
 
 Ray casting 19 beams against a few hundred edge segments is ~8,000 segment tests per
-step: ~80 us as numpy array expressions (temporaries dominate), ~15 us compiled, and
-~5 us when each edge is walked from the car outwards so that, once a beam has hit,
+step: ~80 us as numpy array expressions (temporaries dominate), ~30 us compiled, and
+less when both edges are walked from the car outwards so that, once a beam has hit,
 every farther segment is skipped by one comparison. Compiled once per machine and
 cached beside this file.
 """
@@ -36,8 +36,8 @@ def cast_rays(
 
     Segment j runs from (sx[j], sy[j]) to (sx[j] + dx[j], sy[j] + dy[j]) and has half
     length half[j]; segments [0, n_left) are the left edge, the rest the right edge,
-    each in driving order. Each edge is walked circularly from ``first_*`` (the
-    segment beside the car). Beams that hit nothing within ``max_range`` read it.
+    each in driving order. Both edges are walked circularly from ``first_*`` (the
+    segments beside the car). Beams that hit nothing within ``max_range`` read it.
     """
     m = sx.shape[0]
     # Lower bound of the distance from the car to each segment (centre minus half).
@@ -47,16 +47,23 @@ def cast_rays(
         cy = sy[j] + 0.5 * dy[j] - y
         near[j] = math.sqrt(cx * cx + cy * cy) - half[j]
     n_right = m - n_left
+    steps = max(n_left, n_right)
     for k in range(ux.shape[0]):
         best = max_range
         a = ux[k]
         b = uy[k]
-        for edge in range(2):
-            base = 0 if edge == 0 else n_left
-            count = n_left if edge == 0 else n_right
-            first = (first_left if edge == 0 else first_right) - base
-            for step in range(count):
-                j = base + (first + step) % count
+        # Walk both edges outwards from the car at once: the nearest hit, on either
+        # side, is found in the first few segments, and the rest are then skipped.
+        for step in range(steps):
+            for edge in range(2):
+                if edge == 0:
+                    if step >= n_left:
+                        continue
+                    j = (first_left + step) % n_left
+                else:
+                    if step >= n_right:
+                        continue
+                    j = n_left + (first_right - n_left + step) % n_right
                 if near[j] >= best:
                     continue
                 den = a * dy[j] - b * dx[j]

@@ -12,8 +12,8 @@ per worker, e.g. gymnasium's AsyncVectorEnv).
   from the model) stays right, and SUMO keeps the ego at its last mapped place.
 - Opponents are SUMO vehicles with SUMO's car following (Krauss) and lane changing
   (LC2013), on routes that repeat the loop (they lap until the episode ends).
-- Collisions are detected by geometry (oriented rectangles), as SUMO does not check a
-  moved vehicle, and counted in damage once per contact.
+- Collisions are detected by geometry (oriented rectangles) once a policy step, as
+  SUMO does not check a moved vehicle, and counted in damage once per contact.
 - ``reset`` reloads the network in the same process with ``simulation.load`` and the
   seed drawn from the env's generator.
 - ``gui=True`` runs sumo-gui through TraCI instead, for watching.
@@ -229,8 +229,10 @@ class SumoBackend:
             self.model.step(state, steer, accel, brake, self.sim_dt, off_road)
             self._push_ego()
             self._sim.simulationStep()
-            self._read_opponents()
-            self._count_contact()
+        # Opponents are read, and contacts checked, once a policy step: SUMO does not
+        # push overlapping cars apart, so a contact lasts well over 0.2 s.
+        self._read_opponents()
+        self._count_contact()
 
     def _push_ego(self) -> None:
         st = self._state
@@ -256,8 +258,11 @@ class SumoBackend:
 
     def _count_contact(self) -> None:
         st = self._state
+        reach = (CAR_LENGTH + CAR_WIDTH) ** 2
         touching = any(
-            _rectangles_overlap(st.x, st.y, st.yaw, ox, oy, oh) for ox, oy, oh in self._opponents_xy
+            _rectangles_overlap(st.x, st.y, st.yaw, ox, oy, oh)
+            for ox, oy, oh in self._opponents_xy
+            if (ox - st.x) ** 2 + (oy - st.y) ** 2 < reach
         )
         if touching and not self._in_contact:
             self._collisions += 1
@@ -302,8 +307,6 @@ def _drop_subscriptions(sim: Any) -> None:
 def _rectangles_overlap(ax: float, ay: float, ah: float, bx: float, by: float, bh: float) -> bool:
     """Whether two car rectangles (CAR_LENGTH x CAR_WIDTH) overlap: separating axes."""
     dx, dy = bx - ax, by - ay
-    if dx * dx + dy * dy > (CAR_LENGTH + CAR_WIDTH) ** 2:
-        return False
     half = (CAR_LENGTH / 2, CAR_WIDTH / 2)
     axes_a = ((math.cos(ah), math.sin(ah)), (-math.sin(ah), math.cos(ah)))
     axes_b = ((math.cos(bh), math.sin(bh)), (-math.sin(bh), math.cos(bh)))
