@@ -57,3 +57,11 @@ def test_brakes_stop_the_car_and_never_reverse():
         model.step(state, 0.0, 0.0, 1.0, 0.05)
     assert state.speed == 0.0
     assert state.gear == 0
+
+
+def test_off_the_road_the_car_crawls():
+    model = VehicleModel(VehicleParams())
+    state = VehicleState(0.0, 0.0, 0.0, 30.0)
+    for _ in range(400):
+        model.step(state, 0.0, 1.0, 0.0, 0.05, off_road=True)
+    assert 6.0 < state.speed < 10.0  # about 8 m/s: grass drag against the engine
