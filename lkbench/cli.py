@@ -345,23 +345,16 @@ def evaluate_run(
 
 
 def _training_progress() -> Progress:
+    return _progress("episodes {task.fields[episodes]}  best laps {task.fields[laps]}")
+
+
+def _progress(fields: str = "laps {task.fields[laps]}") -> Progress:
+    """A progress bar on stderr; ``fields`` shows the task's extra fields."""
     return Progress(
         TextColumn("{task.description}"),
         BarColumn(),
         MofNCompleteColumn(),
-        TextColumn("episodes {task.fields[episodes]}  best laps {task.fields[laps]}"),
-        TimeElapsedColumn(),
-        console=errors,
-        transient=True,
-    )
-
-
-def _progress() -> Progress:
-    return Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("laps {task.fields[laps]}"),
+        TextColumn(fields),
         TimeElapsedColumn(),
         console=errors,
         transient=True,

@@ -43,20 +43,16 @@ class QLearningParams:
 
 
 @dataclass(frozen=True)
-class DQNParams:
-    """Tiled DQN with replay memory and target network (SB3 DQN's arguments)."""
+class DiscreteParams:
+    """What every tiled-DQN variant shares (SB3 DQN's arguments)."""
 
     total_steps: int = 30_000
+    """Training budget in env steps."""
     net_arch: list[int] = field(default_factory=lambda: [64, 64])
     learning_rate: float = 1e-3
-    buffer_size: int = 50_000
-    learning_starts: int = 1_000
-    batch_size: int = 64
     gamma: float = 0.98
-    train_freq: int = 1
-    gradient_steps: int = 1
-    target_update_interval: int = 500
     exploration_fraction: float = 0.3
+    """Share of total_steps over which epsilon falls linearly."""
     exploration_initial_eps: float = 1.0
     exploration_final_eps: float = 0.02
     steer_tiles: int = 7
@@ -64,25 +60,30 @@ class DQNParams:
 
 
 @dataclass(frozen=True)
-class DQNNoReplayParams:
+class DQNNoReplayParams(DiscreteParams):
     """Tiled DQN without replay memory or target network: no buffer, batch or target
-    settings exist to set (see the module docstring for how SB3 is configured)."""
-
-    total_steps: int = 30_000
-    net_arch: list[int] = field(default_factory=lambda: [64, 64])
-    learning_rate: float = 1e-3
-    gamma: float = 0.98
-    exploration_fraction: float = 0.3
-    exploration_initial_eps: float = 1.0
-    exploration_final_eps: float = 0.02
-    steer_tiles: int = 7
+    settings exist to set (see lkbench.agents.sb3 for how SB3 is configured)."""
 
 
 @dataclass(frozen=True)
-class DDACParams:
-    """DDAC: DDPG with Ornstein-Uhlenbeck exploration (SB3 DDPG's arguments)."""
+class DQNParams(DiscreteParams):
+    """Tiled DQN with replay memory and target network."""
+
+    buffer_size: int = 50_000
+    learning_starts: int = 1_000
+    batch_size: int = 64
+    train_freq: int = 1
+    gradient_steps: int = 1
+    target_update_interval: int = 500
+    """Env steps between copies of the online network into the target network."""
+
+
+@dataclass(frozen=True)
+class OffPolicyParams:
+    """What the continuous-action agents share (SB3's off-policy arguments)."""
 
     total_steps: int = 20_000
+    """Training budget in env steps."""
     net_arch: list[int] = field(default_factory=lambda: [64, 64])
     learning_rate: float = 1e-3
     buffer_size: int = 100_000
@@ -90,8 +91,15 @@ class DDACParams:
     batch_size: int = 64
     gamma: float = 0.98
     tau: float = 0.005
+    """Soft update rate of the target networks."""
     train_freq: int = 1
     gradient_steps: int = 1
+
+
+@dataclass(frozen=True)
+class DDACParams(OffPolicyParams):
+    """DDAC: DDPG with Ornstein-Uhlenbeck exploration."""
+
     noise_sigma: list[float] = field(default_factory=lambda: [0.3, 0.3, 0.1])
     """OU noise scale per action (steer, accel, brake), in SB3's [-1, 1] action units."""
     noise_theta: float = 0.15
@@ -99,34 +107,10 @@ class DDACParams:
 
 
 @dataclass(frozen=True)
-class TD3Params:
-    """TD3 (SB3's arguments); Gaussian target smoothing as SB3's defaults."""
-
-    total_steps: int = 20_000
-    net_arch: list[int] = field(default_factory=lambda: [64, 64])
-    learning_rate: float = 1e-3
-    buffer_size: int = 100_000
-    learning_starts: int = 1_000
-    batch_size: int = 64
-    gamma: float = 0.98
-    tau: float = 0.005
-    train_freq: int = 1
-    gradient_steps: int = 1
-    noise_sigma: list[float] = field(default_factory=lambda: [0.3, 0.3, 0.1])
-    noise_theta: float = 0.15
+class TD3Params(DDACParams):
+    """TD3: the same OU exploration as DDAC; SB3's target policy smoothing."""
 
 
 @dataclass(frozen=True)
-class SACParams:
-    """SAC (SB3's arguments), automatic entropy tuning."""
-
-    total_steps: int = 20_000
-    net_arch: list[int] = field(default_factory=lambda: [64, 64])
-    learning_rate: float = 1e-3
-    buffer_size: int = 100_000
-    learning_starts: int = 1_000
-    batch_size: int = 64
-    gamma: float = 0.98
-    tau: float = 0.005
-    train_freq: int = 1
-    gradient_steps: int = 1
+class SACParams(OffPolicyParams):
+    """SAC: exploration by its own entropy bonus (tuned automatically)."""

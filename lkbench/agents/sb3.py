@@ -157,39 +157,35 @@ def make_dqn_noreplay(
     return SB3Agent(model, tiles)
 
 
-def make_ddac(env: gym.Env, params: DDACParams, seed: int, tensorboard: str | None = None):
-    model = DDPG(
+def _continuous(
+    algo_class: type[BaseAlgorithm],
+    env: gym.Env,
+    params: Any,
+    seed: int,
+    tensorboard: str | None,
+    **extra: Any,
+) -> SB3Agent:
+    model = algo_class(
         "MlpPolicy",
         env,
         tau=params.tau,
-        action_noise=_ou_noise(params),
+        **extra,
         **_off_policy(params),
         **_common(params, seed, tensorboard),
     )
     return SB3Agent(model, None)
+
+
+def make_ddac(env: gym.Env, params: DDACParams, seed: int, tensorboard: str | None = None):
+    return _continuous(DDPG, env, params, seed, tensorboard, action_noise=_ou_noise(params))
 
 
 def make_td3(env: gym.Env, params: TD3Params, seed: int, tensorboard: str | None = None):
-    model = TD3(
-        "MlpPolicy",
-        env,
-        tau=params.tau,
-        action_noise=_ou_noise(params),
-        **_off_policy(params),
-        **_common(params, seed, tensorboard),
-    )
-    return SB3Agent(model, None)
+    return _continuous(TD3, env, params, seed, tensorboard, action_noise=_ou_noise(params))
 
 
 def make_sac(env: gym.Env, params: SACParams, seed: int, tensorboard: str | None = None):
-    model = SAC(
-        "MlpPolicy",
-        env,
-        tau=params.tau,
-        **_off_policy(params),
-        **_common(params, seed, tensorboard),
-    )
-    return SB3Agent(model, None)
+    return _continuous(SAC, env, params, seed, tensorboard)
 
 
 _CLASSES = {"dqn": DQN, "dqn-noreplay": DQN, "ddac": DDPG, "td3": TD3, "sac": SAC}

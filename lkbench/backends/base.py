@@ -7,12 +7,22 @@ the geometry. The ego is always moved by :class:`lkbench.dynamics.VehicleModel`.
 
 from __future__ import annotations
 
+import math
 from typing import Protocol
 
 import numpy as np
 
+from lkbench.dynamics import VehicleState
 from lkbench.scr import EgoReading
 from lkbench.track import Track
+
+
+def ego_reading(state: VehicleState) -> EgoReading:
+    """What every backend reports of its ego: the vehicle model's state."""
+    c, s = math.cos(state.yaw), math.sin(state.yaw)
+    return EgoReading(
+        state.x, state.y, state.yaw, state.speed * c, state.speed * s, state.gear, state.rpm
+    )
 
 
 class Backend(Protocol):

@@ -15,6 +15,7 @@ from highway_env.road.road import Road
 from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
+from lkbench.backends.base import ego_reading
 from lkbench.dynamics import VehicleModel, VehicleState
 from lkbench.roads import (
     HIGHWAY_ROADS,
@@ -207,16 +208,7 @@ class HighwayBackend:
                 vehicle.crashed = False
 
     def ego(self) -> EgoReading:
-        st = self.ego_vehicle.state
-        return EgoReading(
-            st.x,
-            st.y,
-            st.yaw,
-            st.speed * math.cos(st.yaw),
-            st.speed * math.sin(st.yaw),
-            st.gear,
-            st.rpm,
-        )
+        return ego_reading(self.ego_vehicle.state)
 
     def opponents(self) -> list[tuple[float, float]]:
         return [(float(v.position[0]), float(v.position[1])) for v in self._opponents]

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from traci.constants import VAR_ANGLE, VAR_POSITION
 
+from lkbench.backends.base import ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
 from lkbench.dynamics import VehicleModel, VehicleState
 from lkbench.scenario import Scenario, lane_count
@@ -269,16 +270,7 @@ class SumoBackend:
         self._in_contact = touching
 
     def ego(self) -> EgoReading:
-        st = self._state
-        return EgoReading(
-            st.x,
-            st.y,
-            st.yaw,
-            st.speed * math.cos(st.yaw),
-            st.speed * math.sin(st.yaw),
-            st.gear,
-            st.rpm,
-        )
+        return ego_reading(self._state)
 
     def opponents(self) -> list[tuple[float, float]]:
         return [(x, y) for x, y, _ in self._opponents_xy]
