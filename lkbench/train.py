@@ -146,6 +146,8 @@ def train(
 ) -> dict[str, Any]:
     """Train one cell into ``config.out``; return the summary (also summary.json)."""
     algo = algorithm(config.algo)
+    if config.tensorboard:
+        _require_tensorboard()
     env = make_env(config)
     params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
     total = config.steps or params.total_steps
@@ -196,6 +198,15 @@ def train(
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def _require_tensorboard() -> None:
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        raise ValueError(
+            "--tensorboard needs the tensorboard package: pip install 'lkbench[tensorboard]'"
+        ) from None
 
 
 def load_run(run_dir: Path) -> tuple[dict[str, Any], Any]:

@@ -182,6 +182,18 @@ def test_divergence_stops_training_naming_the_step(tmp_path):
     assert not (tmp_path / "nan" / "summary.json").exists()
 
 
+def test_the_readme_example_runs():
+    import gymnasium as gym
+    from stable_baselines3 import SAC
+
+    env = gym.make("lkbench/Racetrack-v0", termination="out-of-track", max_steps=1000)
+    model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [64, 64]}, seed=0, learning_starts=50)
+    model.learn(total_timesteps=120)
+    obs, info = env.reset(seed=1)
+    _, reward, _, _, info = env.step(model.predict(obs, deterministic=True)[0])
+    assert info["scr"].laps == 0 and np.isfinite(reward)
+
+
 def test_qlearning_params_defaults_name_observation_entries():
     env = make_env(_tiny_config("qlearn", Path("unused")).__dict__ | {"out": "unused"})
     for name in QLearningParams().inputs:

@@ -61,8 +61,12 @@ class DiscreteParams:
 
 @dataclass(frozen=True)
 class DQNNoReplayParams(DiscreteParams):
-    """Tiled DQN without replay memory or target network: no buffer, batch or target
-    settings exist to set (see lkbench.agents.sb3 for how SB3 is configured)."""
+    """Tiled DQN without replay memory: no buffer or batch settings exist to set (see
+    lkbench.agents.sb3 for how SB3 is configured). The target network stays."""
+
+    target_update_interval: int = 500
+    """Env steps between copies of the online network into the target network;
+    1 removes the target network too (plain online Q-learning with a network)."""
 
 
 @dataclass(frozen=True)

@@ -3,10 +3,10 @@
 - ``dqn``: SB3 DQN over the shared action tiles, with its replay memory and target
   network.
 - ``dqn-noreplay``: the paper's variant without replay memory. In SB3 terms: a replay
-  buffer of ONE transition and batches of one (every gradient step uses the latest
-  transition, once), and the target network overwritten by the online network after
-  every update (``target_update_interval=1``, ``tau=1``), i.e. no target network
-  either: plain online Q-learning with a network.
+  buffer of ONE transition and batches of one, one gradient step per env step from
+  the first transition on: every update uses the latest transition, once. The target
+  network is kept (copied every ``target_update_interval`` steps, 500 by default;
+  ``--hp target_update_interval=1`` removes it too).
 - ``ddac``: the paper's deep deterministic actor-critic, SB3's DDPG with a stateful
   Ornstein-Uhlenbeck exploration noise (SB3's ``OrnsteinUhlenbeckActionNoise`` keeps
   its previous value and is reset at every episode end; the best-known TORCS DDPG
@@ -62,6 +62,7 @@ class _Bridge(BaseCallback):
 
     def _on_step(self) -> bool:
         step = self.num_timesteps
+        check_finite("observation", np.asarray(self.locals.get("new_obs", 0.0), dtype=float), step)
         check_finite("action", np.asarray(self.locals.get("actions", 0.0), dtype=float), step)
         for key, value in self.model.logger.name_to_value.items():
             if "loss" in key:
@@ -147,7 +148,7 @@ def make_dqn_noreplay(
         learning_starts=1,
         train_freq=1,
         gradient_steps=1,
-        target_update_interval=1,
+        target_update_interval=params.target_update_interval,
         tau=1.0,
         exploration_fraction=params.exploration_fraction,
         exploration_initial_eps=params.exploration_initial_eps,
