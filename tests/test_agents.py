@@ -169,6 +169,7 @@ def test_cli_rejects_unknown_hyperparameters_and_algorithms(tmp_path):
     assert "Traceback" not in bad_hp.stderr + bad_algo.stderr
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
 def test_divergence_stops_training_naming_the_step(tmp_path):
     config = TrainConfig(
         algo="qlearn",
