@@ -138,3 +138,15 @@ def test_cli_reports_a_broken_file_in_one_line_and_exits_2():
     lines = proc.stderr.strip().splitlines()
     assert lines and all(line.startswith(f"{path}:") for line in lines)
     assert f"{path}:6:" in lines[0]
+
+
+def test_show_and_render_from_the_cli(tmp_path):
+    cmd = [sys.executable, "-m", "lkbench", "scenario"]
+    shown = subprocess.run([*cmd, "show", "hairpin"], capture_output=True, text=True, timeout=120)
+    assert shown.returncode == 0 and "tightest radius" in shown.stdout
+    png = tmp_path / "hairpin.png"
+    drawn = subprocess.run(
+        [*cmd, "render", "hairpin", "-o", str(png)], capture_output=True, text=True, timeout=120
+    )
+    assert drawn.returncode == 0, drawn.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

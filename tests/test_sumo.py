@@ -126,3 +126,20 @@ def test_a_killed_worker_does_not_take_down_the_caller():
     alone = LaneKeepingEnv("sumo-oval", max_steps=10)  # and SUMO still works here
     assert run_scripted(alone, "centerline").summary["steps"] == 10
     alone.close()
+
+
+def test_a_policy_trained_on_highway_env_evaluates_on_sumo(tmp_path):
+    from lkbench.evaluation import evaluate
+    from lkbench.train import TrainConfig, load_run, make_env, train
+
+    run = tmp_path / "run"
+    train(
+        TrainConfig(
+            algo="qlearn", scenario="paper-track", out=run, steps=300, max_episode_steps=100
+        )
+    )
+    cfg, agent = load_run(run)
+    env = make_env(cfg, "paper-track-sumo")
+    result = evaluate(env, agent, episodes=1)
+    env.close()
+    assert result["scenario"] == "paper-track-sumo" and result["features"] == cfg["features"]
