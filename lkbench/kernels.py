@@ -1,9 +1,9 @@
 """Compiled inner loops (numba) for the per-step sensors.
 
 Ray casting 19 beams against a few hundred edge segments is ~8,000 segment tests per
-step: ~80 us as numpy array expressions (temporaries dominate), ~30 us compiled, and
-less when both edges are walked from the car outwards so that, once a beam has hit,
-every farther segment is skipped by one comparison. Compiled once per machine and
+step: ~80 us as numpy array expressions (temporaries dominate), ~30 us compiled in
+array order, and a few us when segments are visited outwards from the car, so that a
+beam stops as soon as nothing left to visit can be nearer than its hit. Compiled once per machine and
 cached beside this file.
 """
 
@@ -36,8 +36,8 @@ def cast_rays(
 
     Segment j runs from (sx[j], sy[j]) to (sx[j] + dx[j], sy[j] + dy[j]) and has half
     length half[j]; segments [0, n_left) are the left edge, the rest the right edge,
-    each in driving order. Both edges are walked circularly from ``first_*`` (the
-    segments beside the car). Beams that hit nothing within ``max_range`` read it.
+    each in driving order; ``first_*`` are the segments beside the car. Beams that hit
+    nothing within ``max_range`` read it.
     """
     m = sx.shape[0]
     # Lower bound of the distance from the car to each segment (centre minus half).
@@ -46,35 +46,44 @@ def cast_rays(
         cx = sx[j] + 0.5 * dx[j] - x
         cy = sy[j] + 0.5 * dy[j] - y
         near[j] = math.sqrt(cx * cx + cy * cy) - half[j]
+    # Visit order: both edges at once, outwards from the car in both directions
+    # (offsets 0, -1, +1, -2, +2...), so the far side of the lap comes last; and the
+    # smallest lower bound of everything still to visit, to stop a beam early.
     n_right = m - n_left
-    steps = max(n_left, n_right)
+    order = np.empty(m, dtype=np.int64)
+    p = 0
+    for i in range(max(n_left, n_right)):
+        offset = (i + 1) // 2 if i % 2 == 0 else -((i + 1) // 2)
+        if i < n_left:
+            order[p] = (first_left + offset) % n_left
+            p += 1
+        if i < n_right:
+            order[p] = n_left + (first_right - n_left + offset) % n_right
+            p += 1
+    rest = np.empty(m)
+    low = np.inf
+    for q in range(m - 1, -1, -1):
+        low = min(low, near[order[q]])
+        rest[q] = low
     for k in range(ux.shape[0]):
         best = max_range
         a = ux[k]
         b = uy[k]
-        # Walk both edges outwards from the car at once: the nearest hit, on either
-        # side, is found in the first few segments, and the rest are then skipped.
-        for step in range(steps):
-            for edge in range(2):
-                if edge == 0:
-                    if step >= n_left:
-                        continue
-                    j = (first_left + step) % n_left
-                else:
-                    if step >= n_right:
-                        continue
-                    j = n_left + (first_right - n_left + step) % n_right
-                if near[j] >= best:
-                    continue
-                den = a * dy[j] - b * dx[j]
-                if den == 0.0:
-                    continue
-                qx = sx[j] - x
-                qy = sy[j] - y
-                t = (qx * dy[j] - qy * dx[j]) / den
-                if t <= 0.0 or t >= best:
-                    continue
-                u = (qx * b - qy * a) / den
-                if 0.0 <= u <= 1.0:
-                    best = t
+        for q in range(m):
+            if rest[q] >= best:
+                break  # nothing left to visit can be nearer than the hit found
+            j = order[q]
+            if near[j] >= best:
+                continue
+            den = a * dy[j] - b * dx[j]
+            if den == 0.0:
+                continue
+            qx = sx[j] - x
+            qy = sy[j] - y
+            t = (qx * dy[j] - qy * dx[j]) / den
+            if t <= 0.0 or t >= best:
+                continue
+            u = (qx * b - qy * a) / den
+            if 0.0 <= u <= 1.0:
+                best = t
         out[k] = best
