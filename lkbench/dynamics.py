@@ -156,7 +156,3 @@ class VehicleModel:
                 gear += 1
         s.gear = gear
         s.rpm = max(p.idle_rpm, s.speed * self._rpm_per_mps * p.gear_ratios[gear - 1])
-
-    def wheel_spin(self, s: VehicleState) -> float:
-        """Wheel angular speed (rad/s): rolling without slip, the same on all wheels."""
-        return s.speed / self.params.wheel_radius

@@ -3,8 +3,8 @@
 Ray casting 19 beams against a few hundred edge segments is ~8,000 segment tests per
 step: ~80 us as numpy array expressions (temporaries dominate), ~30 us compiled in
 array order, and a few us when segments are visited outwards from the car, so that a
-beam stops as soon as nothing left to visit can be nearer than its hit. Compiled once per machine and
-cached beside this file.
+beam stops as soon as nothing left to visit can be nearer than its hit. Compiled
+once per machine and cached beside this file.
 """
 
 from __future__ import annotations

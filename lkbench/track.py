@@ -115,10 +115,6 @@ class Track:
     def __len__(self) -> int:
         return self._n
 
-    @property
-    def max_half_width(self) -> float:
-        return float(self.widths.max() / 2.0)
-
     def index_at(self, s: float) -> int:
         """Index of the segment containing arc length ``s`` (taken modulo length)."""
         return bisect_right(self._s, s % self.length) - 1

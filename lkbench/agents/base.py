@@ -17,7 +17,6 @@ from typing import Any, Protocol
 import numpy as np
 import yaml
 
-from lkbench.env import LaneKeepingEnv
 from lkbench.scr import SCRState
 
 #: Called after every training step with the number of steps so far; returning
@@ -40,10 +39,6 @@ class Agent(Protocol):
 
     def save(self, directory: Path) -> Path:
         """Write the model into ``directory``; return the file."""
-
-
-AgentFactory = Callable[[LaneKeepingEnv, Any, int], Agent]
-AgentLoader = Callable[[Path, LaneKeepingEnv, Any], Agent]
 
 
 def load_hyperparameters(
