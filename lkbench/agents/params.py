@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 class QLearningParams:
     """Hyperparameters of tile-coded Q-learning."""
 
-    total_steps: int = 50_000
+    total_steps: int = 80_000
     """Training budget in env steps."""
     inputs: dict[str, list[float]] = field(
         default_factory=lambda: {
@@ -30,13 +30,13 @@ class QLearningParams:
     """Offset tilings."""
     table_size: int = 65536
     """Entries of the hashed weight table (per action)."""
-    alpha: float = 0.2
+    alpha: float = 0.5
     """Step size, shared over the tilings."""
     gamma: float = 0.98
     """Discount."""
     epsilon_start: float = 1.0
     epsilon_end: float = 0.02
-    epsilon_fraction: float = 0.5
+    epsilon_fraction: float = 0.25
     """Share of total_steps over which epsilon falls linearly from start to end."""
     steer_tiles: int = 7
     """Steering values of the action tiles (times accel / coast / brake)."""

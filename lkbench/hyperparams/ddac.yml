@@ -1,6 +1,6 @@
 # DDAC (DDPG + stateful OU noise). Keys: the fields of lkbench.agents.params.DDACParams.
 default:
-  total_steps: 20000
+  total_steps: 30000
   net_arch: [64, 64]
   learning_rate: 0.001
   buffer_size: 100000
@@ -8,5 +8,5 @@ default:
   batch_size: 64
   gamma: 0.98
   tau: 0.005
-  noise_sigma: [0.3, 0.3, 0.1]
+  noise_sigma: [0.2, 0.5, 0.1]   # steer, accel, brake: throttle explores most
   noise_theta: 0.15

@@ -1,13 +1,13 @@
 # Tile-coded Q-learning. Keys: the fields of lkbench.agents.params.QLearningParams.
 # "default" applies everywhere; an entry named after a scenario overrides it there.
 default:
-  total_steps: 50000
+  total_steps: 80000
   tiles: 8
   tilings: 8
   table_size: 65536
-  alpha: 0.2
+  alpha: 0.5
   gamma: 0.98
   epsilon_start: 1.0
   epsilon_end: 0.02
-  epsilon_fraction: 0.5
+  epsilon_fraction: 0.25
   steer_tiles: 7
