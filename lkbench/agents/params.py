@@ -104,7 +104,7 @@ class OffPolicyParams:
 class DDACParams(OffPolicyParams):
     """DDAC: DDPG with Ornstein-Uhlenbeck exploration."""
 
-    noise_sigma: list[float] = field(default_factory=lambda: [0.3, 0.3, 0.1])
+    noise_sigma: list[float] = field(default_factory=lambda: [0.2, 0.5, 0.1])
     """OU noise scale per action (steer, accel, brake), in SB3's [-1, 1] action units."""
     noise_theta: float = 0.15
     """OU mean reversion per step."""
