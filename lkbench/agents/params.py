@@ -36,7 +36,7 @@ class QLearningParams:
     """Discount."""
     epsilon_start: float = 1.0
     epsilon_end: float = 0.02
-    epsilon_fraction: float = 0.25
+    epsilon_fraction: float = 0.15
     """Share of total_steps over which epsilon falls linearly from start to end."""
     steer_tiles: int = 7
     """Steering values of the action tiles (times accel / coast / brake)."""

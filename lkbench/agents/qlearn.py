@@ -56,9 +56,10 @@ class QLearningAgent:
     def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
         return self.actions.action(int(np.argmax(self.q_values(observation))))
 
-    def _epsilon(self, step: int) -> float:
+    def _epsilon(self, step: int, total_steps: int) -> float:
+        """Linear from epsilon_start to epsilon_end over epsilon_fraction of the budget."""
         p = self.params
-        span = max(1.0, p.epsilon_fraction * p.total_steps)
+        span = max(1.0, p.epsilon_fraction * total_steps)
         frac = min(1.0, step / span)
         return p.epsilon_start + frac * (p.epsilon_end - p.epsilon_start)
 
@@ -70,7 +71,7 @@ class QLearningAgent:
         tiles = self._tiles(obs)
         for step in range(1, total_steps + 1):
             q = self.weights[tiles].sum(axis=0)
-            if self.rng.uniform() < self._epsilon(step):
+            if self.rng.uniform() < self._epsilon(step, total_steps):
                 a = int(self.rng.integers(self.actions.n))
             else:
                 a = int(np.argmax(q))

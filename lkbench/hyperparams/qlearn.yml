@@ -9,5 +9,5 @@ default:
   gamma: 0.98
   epsilon_start: 1.0
   epsilon_end: 0.02
-  epsilon_fraction: 0.25
+  epsilon_fraction: 0.15
   steer_tiles: 7
