@@ -37,11 +37,15 @@ class Termination:
     (the default reward is about +1 a step at 100 km/h on the axis)."""
 
     def cause(self, state: SCRState, step: int) -> str | None:
-        """The cause that ends the episode after policy step ``step``, or None."""
-        if abs(state.angle) >= math.pi / 2:
-            return HORIZONTAL
+        """The cause that ends the episode after policy step ``step``, or None.
+
+        Out-of-track comes first: a car that leaves the road and spins in the same
+        step is penalised as having left the road.
+        """
         if self.out_of_track and abs(state.trackPos) > 1.0:
             return OUT_OF_TRACK
+        if abs(state.angle) >= math.pi / 2:
+            return HORIZONTAL
         if self.stuck and step >= self.stuck_grace_steps and state.speedX < self.stuck_speed_kmh:
             return STUCK
         return None
