@@ -38,6 +38,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("runs/learning-check"))
     parser.add_argument("--scenario", default="racetrack")
     parser.add_argument("--termination", default="none")
+    parser.add_argument("--reward", default="progress")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--learned-laps", type=int, default=3)
     parser.add_argument("--max-episode-steps", type=int, default=1000)
@@ -51,6 +52,7 @@ def main() -> None:
             "termination": args.termination,
             "seed": seed,
             "out": str(args.out / f"{algo}-{args.scenario}-{args.termination}-{seed}"),
+            "reward": args.reward,
             "learned_laps": args.learned_laps,
             "max_episode_steps": args.max_episode_steps,
         }
@@ -60,8 +62,8 @@ def main() -> None:
     with ProcessPoolExecutor(args.workers) as pool:
         summaries = list(pool.map(run_cell, cells))
     print(
-        f"{args.scenario}, termination {args.termination}, learned = {args.learned_laps} "
-        f"laps in one episode, episodes cut at {args.max_episode_steps} steps"
+        f"{args.scenario}, termination {args.termination}, reward {args.reward}, learned = "
+        f"{args.learned_laps} laps in one episode, episodes cut at {args.max_episode_steps} steps"
     )
     print("| algo | seed | budget (steps) | learned at episode | at step | best laps | minutes |")
     print("|---|---|---|---|---|---|---|")
