@@ -76,6 +76,17 @@ class SCRState:
     def as_dict(self) -> dict[str, object]:
         return {name: _plain(getattr(self, name)) for name in self.__slots__}
 
+    def __deepcopy__(self, memo: dict) -> SCRState:
+        """A fast deep copy: vector envs (SB3's DummyVecEnv) deep-copy ``info`` every
+        step, and the generic deepcopy of this state cost more than the env step."""
+        clone = object.__new__(SCRState)
+        for name in self.__slots__:
+            value = getattr(self, name)
+            object.__setattr__(
+                clone, name, value.copy() if isinstance(value, np.ndarray) else value
+            )
+        return clone
+
     def __eq__(self, other: object) -> bool:
         """Field-by-field equality (arrays compared element-wise): for determinism checks."""
         if not isinstance(other, SCRState):

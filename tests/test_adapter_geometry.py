@@ -135,3 +135,13 @@ def test_projection_hint_walks_and_recovers(stadium):
     far = stadium.project(400.0, 119.0, p.index)  # far from the hint: global fallback
     assert far.s == pytest.approx(500 + math.pi * 60 + 100.0, abs=0.5)
     assert far.r == pytest.approx(1.0, abs=1e-6)
+
+
+def test_scr_state_deep_copies_are_equal_and_independent(stadium):
+    import copy
+
+    st = read(stadium, 100.0, 1.0, opponents=[(120.0, 0.5)])
+    clone = copy.deepcopy(st)
+    assert clone == st and clone is not st
+    clone.track[0] = -5.0
+    assert st.track[0] != -5.0
