@@ -96,16 +96,18 @@ class QLearningAgent:
         np.savez_compressed(path, weights=self.weights, params=json.dumps(asdict(self.params)))
         return path
 
-    @classmethod
-    def load(cls, directory: Path, env: LaneKeepingEnv, params: QLearningParams) -> QLearningAgent:
-        data = np.load(directory / "qlearn.npz")
-        agent = cls(env, params, seed=0)
-        agent.weights = data["weights"]
-        return agent
-
 
 def make_qlearn(
     env: LaneKeepingEnv, params: QLearningParams, seed: int, tensorboard: str | None = None
 ) -> QLearningAgent:
     """The registry's constructor (Q-learning logs no TensorBoard scalars)."""
     return QLearningAgent(env, params, seed)
+
+
+def load_qlearn(
+    name: str, directory: Path, env: gym.Env, params: QLearningParams
+) -> QLearningAgent:
+    """A saved Q-learning agent (the registry's loader)."""
+    agent = QLearningAgent(env, params, seed=0)
+    agent.weights = np.load(directory / "qlearn.npz")["weights"]
+    return agent

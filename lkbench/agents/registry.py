@@ -23,6 +23,8 @@ class Algorithm:
     params: type
     maker: str
     """``module:function`` building an agent from (env, params, seed, tensorboard)."""
+    loader: str
+    """``module:function`` loading a saved agent from (name, directory, env, params)."""
     discrete: bool
 
     def make(self, env: gym.Env, params: Any, seed: int, tensorboard: str | None) -> Agent:
@@ -30,13 +32,8 @@ class Algorithm:
         return getattr(import_module(module), fn)(env, params, seed, tensorboard)
 
     def load(self, directory: Path, env: gym.Env, params: Any) -> Agent:
-        if self.name == "qlearn":
-            from lkbench.agents.qlearn import QLearningAgent
-
-            return QLearningAgent.load(directory, env, params)
-        from lkbench.agents.sb3 import load_sb3
-
-        return load_sb3(self.name, directory, env, params)
+        module, fn = self.loader.split(":")
+        return getattr(import_module(module), fn)(self.name, directory, env, params)
 
 
 ALGORITHMS: dict[str, Algorithm] = {
@@ -47,6 +44,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "tile-coded Q-learning (the paper's tabular learner)",
             P.QLearningParams,
             "lkbench.agents.qlearn:make_qlearn",
+            "lkbench.agents.qlearn:load_qlearn",
             True,
         ),
         Algorithm(
@@ -54,6 +52,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "tiled DQN with replay memory and target network",
             P.DQNParams,
             "lkbench.agents.sb3:make_dqn",
+            "lkbench.agents.sb3:load_sb3",
             True,
         ),
         Algorithm(
@@ -61,6 +60,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "tiled DQN without replay memory (the paper's finding)",
             P.DQNNoReplayParams,
             "lkbench.agents.sb3:make_dqn_noreplay",
+            "lkbench.agents.sb3:load_sb3",
             True,
         ),
         Algorithm(
@@ -68,6 +68,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "deep deterministic actor-critic: DDPG with stateful OU noise",
             P.DDACParams,
             "lkbench.agents.sb3:make_ddac",
+            "lkbench.agents.sb3:load_sb3",
             False,
         ),
         Algorithm(
@@ -75,6 +76,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "TD3 (2018), a modern reference",
             P.TD3Params,
             "lkbench.agents.sb3:make_td3",
+            "lkbench.agents.sb3:load_sb3",
             False,
         ),
         Algorithm(
@@ -82,6 +84,7 @@ ALGORITHMS: dict[str, Algorithm] = {
             "SAC (2018), a modern reference",
             P.SACParams,
             "lkbench.agents.sb3:make_sac",
+            "lkbench.agents.sb3:load_sb3",
             False,
         ),
     )
