@@ -10,11 +10,9 @@ from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
-class QLearningParams:
-    """Hyperparameters of tile-coded Q-learning."""
+class TileCodingParams:
+    """How a state is tile-coded (Q-learning always; the DQNs with observation=tiles)."""
 
-    total_steps: int = 80_000
-    """Training budget in env steps."""
     inputs: dict[str, list[float]] = field(
         default_factory=lambda: {
             "trackPos": [-1.2, 1.2],
@@ -29,7 +27,15 @@ class QLearningParams:
     tilings: int = 8
     """Offset tilings."""
     table_size: int = 65536
-    """Entries of the hashed weight table (per action)."""
+    """Entries of the hashed table the active tiles index."""
+
+
+@dataclass(frozen=True)
+class QLearningParams(TileCodingParams):
+    """Hyperparameters of tile-coded Q-learning."""
+
+    total_steps: int = 80_000
+    """Training budget in env steps."""
     alpha: float = 0.5
     """Step size, shared over the tilings."""
     gamma: float = 0.98
@@ -43,9 +49,13 @@ class QLearningParams:
 
 
 @dataclass(frozen=True)
-class DiscreteParams:
+class DiscreteParams(TileCodingParams):
     """What every tiled-DQN variant shares (SB3 DQN's arguments)."""
 
+    observation: str = "features"
+    """The network's input: ``features`` (the env's observation vector) or ``tiles``
+    (the tile-coded state as a binary vector of table_size entries, as in the paper,
+    whose DQN ran on tiled states)."""
     total_steps: int = 30_000
     """Training budget in env steps."""
     net_arch: list[int] = field(default_factory=lambda: [64, 64])

@@ -22,7 +22,7 @@ import numpy as np
 
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import QLearningParams
-from lkbench.agents.tiles import ActionTiles, TileCoder
+from lkbench.agents.tiles import ActionTiles, state_tiles
 from lkbench.env import LaneKeepingEnv
 from lkbench.scr import SCRState
 
@@ -36,19 +36,9 @@ class QLearningAgent:
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.actions = ActionTiles(params.steer_tiles)
-        names = list(params.inputs)
-        features = env.unwrapped.features
-        self._index = np.array([features.index(n) for n in names])
-        bounds = np.array([params.inputs[n] for n in names], dtype=np.float64)
-        self.coder = TileCoder(
-            bounds[:, 0], bounds[:, 1], params.tiles, params.tilings, params.table_size
-        )
+        self.state_tiles = state_tiles(env, params)
+        self._tiles = self.state_tiles.active
         self.weights = np.zeros((params.table_size, self.actions.n))
-        self._low, self._high = bounds[:, 0], bounds[:, 1]
-
-    def _tiles(self, obs: np.ndarray) -> np.ndarray:
-        x = np.clip(obs[self._index], self._low, self._high)
-        return self.coder.active(x)
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
         return self.weights[self._tiles(obs)].sum(axis=0)

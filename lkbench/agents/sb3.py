@@ -33,7 +33,7 @@ from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import DDACParams, DQNNoReplayParams, DQNParams, SACParams, TD3Params
-from lkbench.agents.tiles import ActionTiles
+from lkbench.agents.tiles import ActionTiles, StateTiles, state_tiles
 from lkbench.scr import SCRState
 
 torch.set_num_threads(1)
@@ -51,6 +51,30 @@ class TiledActions(gym.ActionWrapper):
 
     def action(self, action: int) -> np.ndarray:
         return self.tiles.action(int(action))
+
+
+class TiledObservations(gym.ObservationWrapper):
+    """Observations -> the tile-coded state as a binary vector (``observation=tiles``)."""
+
+    def __init__(self, env: gym.Env, tiles: StateTiles) -> None:
+        super().__init__(env)
+        self.tiles = tiles
+        self.observation_space = gym.spaces.Box(0.0, 1.0, (tiles.size,), np.float32)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return self.tiles.binary(observation)
+
+
+def _discrete_env(env: gym.Env, params: Any) -> tuple[gym.Env, ActionTiles, StateTiles | None]:
+    """The env a tiled DQN sees: action tiles, and tile-coded inputs if asked for."""
+    actions = ActionTiles(params.steer_tiles)
+    if params.observation not in ("features", "tiles"):
+        raise ValueError(f"observation must be features or tiles, not {params.observation!r}")
+    states = state_tiles(env, params) if params.observation == "tiles" else None
+    wrapped = TiledActions(env, actions)
+    if states is not None:
+        wrapped = TiledObservations(wrapped, states)
+    return wrapped, actions, states
 
 
 class _Bridge(BaseCallback):
@@ -73,14 +97,19 @@ class _Bridge(BaseCallback):
 class SB3Agent:
     """An SB3 model behind lkbench's Agent interface."""
 
-    def __init__(self, model: BaseAlgorithm, tiles: ActionTiles | None) -> None:
+    def __init__(
+        self, model: BaseAlgorithm, tiles: ActionTiles | None, states: StateTiles | None = None
+    ) -> None:
         self.model = model
         self.tiles = tiles
+        self.states = states
 
     def learn(self, total_steps: int, callback: StepCallback) -> None:
         self.model.learn(total_timesteps=total_steps, callback=_Bridge(callback))
 
     def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
+        if self.states is not None:
+            observation = self.states.binary(observation)
         action, _ = self.model.predict(observation, deterministic=True)
         if self.tiles is not None:
             return self.tiles.action(int(action))
@@ -121,41 +150,38 @@ def _off_policy(params: Any) -> dict[str, Any]:
     }
 
 
-def make_dqn(env: gym.Env, params: DQNParams, seed: int, tensorboard: str | None = None):
-    tiles = ActionTiles(params.steer_tiles)
+def _dqn(env: gym.Env, params: Any, seed: int, tensorboard: str | None, **memory: Any) -> SB3Agent:
+    """SB3 DQN over the action tiles; ``memory`` sets replay and target settings."""
+    wrapped, actions, states = _discrete_env(env, params)
     model = DQN(
         "MlpPolicy",
-        TiledActions(env, tiles),
+        wrapped,
         target_update_interval=params.target_update_interval,
         exploration_fraction=params.exploration_fraction,
         exploration_initial_eps=params.exploration_initial_eps,
         exploration_final_eps=params.exploration_final_eps,
-        **_off_policy(params),
+        **memory,
         **_common(params, seed, tensorboard),
     )
-    return SB3Agent(model, tiles)
+    return SB3Agent(model, actions, states)
+
+
+def make_dqn(env: gym.Env, params: DQNParams, seed: int, tensorboard: str | None = None):
+    return _dqn(env, params, seed, tensorboard, **_off_policy(params))
 
 
 def make_dqn_noreplay(
     env: gym.Env, params: DQNNoReplayParams, seed: int, tensorboard: str | None = None
 ):
-    tiles = ActionTiles(params.steer_tiles)
-    model = DQN(
-        "MlpPolicy",
-        TiledActions(env, tiles),
-        buffer_size=1,
-        batch_size=1,
-        learning_starts=1,
-        train_freq=1,
-        gradient_steps=1,
-        target_update_interval=params.target_update_interval,
-        tau=1.0,
-        exploration_fraction=params.exploration_fraction,
-        exploration_initial_eps=params.exploration_initial_eps,
-        exploration_final_eps=params.exploration_final_eps,
-        **_common(params, seed, tensorboard),
-    )
-    return SB3Agent(model, tiles)
+    no_replay = {
+        "buffer_size": 1,
+        "batch_size": 1,
+        "learning_starts": 1,
+        "train_freq": 1,
+        "gradient_steps": 1,
+        "tau": 1.0,
+    }
+    return _dqn(env, params, seed, tensorboard, **no_replay)
 
 
 def _continuous(
@@ -194,7 +220,8 @@ _CLASSES = {"dqn": DQN, "dqn-noreplay": DQN, "ddac": DDPG, "td3": TD3, "sac": SA
 
 def load_sb3(algo: str, directory: Path, env: gym.Env, params: Any) -> SB3Agent:
     """A saved SB3 agent, for evaluation."""
-    tiles = ActionTiles(params.steer_tiles) if algo.startswith("dqn") else None
-    wrapped = TiledActions(env, tiles) if tiles is not None else env
-    model = _CLASSES[algo].load(directory / MODEL_FILE, env=wrapped, device="cpu")
-    return SB3Agent(model, tiles)
+    actions = states = None
+    if algo.startswith("dqn"):
+        env, actions, states = _discrete_env(env, params)
+    model = _CLASSES[algo].load(directory / MODEL_FILE, env=env, device="cpu")
+    return SB3Agent(model, actions, states)

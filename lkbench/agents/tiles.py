@@ -77,3 +77,41 @@ class TileCoder:
         coords = np.floor(scaled[None, :] + self._offsets).astype(np.int64)
         h = coords @ self._mult + self._tiling_ids * 2_654_435_761
         return np.mod(h, self.size)
+
+
+class StateTiles:
+    """The tile coding of named observation entries: ``inputs`` maps each entry of the
+    env's feature set to its [low, high]; values are clipped into that box."""
+
+    def __init__(
+        self,
+        names: tuple[str, ...],
+        inputs: dict[str, list[float]],
+        tiles: int,
+        tilings: int,
+        size: int,
+    ) -> None:
+        unknown = [n for n in inputs if n not in names]
+        if unknown:
+            raise ValueError(f"tile inputs {unknown} are not observation entries: {list(names)}")
+        self._index = np.array([names.index(n) for n in inputs])
+        bounds = np.array(list(inputs.values()), dtype=np.float64)
+        self._low, self._high = bounds[:, 0], bounds[:, 1]
+        self.coder = TileCoder(self._low, self._high, tiles, tilings, size)
+        self.size = size
+
+    def active(self, obs: np.ndarray) -> np.ndarray:
+        """Indices of the active tiles (one per tiling)."""
+        return self.coder.active(np.clip(obs[self._index], self._low, self._high))
+
+    def binary(self, obs: np.ndarray) -> np.ndarray:
+        """The state as a float32 vector of ``size`` entries, 1 on the active tiles."""
+        out = np.zeros(self.size, dtype=np.float32)
+        out[self.active(obs)] = 1.0
+        return out
+
+
+def state_tiles(env, params) -> StateTiles:
+    """The StateTiles of tile-coding hyperparameters over an env's feature set."""
+    names = env.unwrapped.features.names
+    return StateTiles(names, params.inputs, params.tiles, params.tilings, params.table_size)

@@ -1,9 +1,13 @@
-# Tiled DQN without replay memory or target network.
-# Keys: the fields of lkbench.agents.params.DQNNoReplayParams.
+# Tiled DQN without replay memory, on the tile-coded state (the paper's DQN ran on
+# tiled states). Keys: the fields of lkbench.agents.params.DQNNoReplayParams.
+# target_update_interval 1: the target network is the online one (none kept).
 default:
-  total_steps: 30000
-  net_arch: [64, 64]
-  learning_rate: 0.0005
+  total_steps: 40000
+  observation: tiles
+  table_size: 2048
+  net_arch: [64]
+  learning_rate: 0.0003
   gamma: 0.98
+  target_update_interval: 1
   exploration_fraction: 0.3
   exploration_final_eps: 0.02
