@@ -196,6 +196,24 @@ def test_the_readme_example_runs():
 
 
 def test_qlearning_params_defaults_name_observation_entries():
-    env = make_env(_tiny_config("qlearn", Path("unused")).__dict__ | {"out": "unused"})
+    env = make_env(_tiny_config("qlearn", Path("unused")))
     for name in QLearningParams().inputs:
         env.features.index(name)
+
+
+def test_state_tiles_check_their_inputs_and_encode_binary():
+    from lkbench.agents.tiles import StateTiles
+
+    names = ("angle", "trackPos", "speedX")
+    tiles = StateTiles(names, {"trackPos": [-1.0, 1.0], "speedX": [0.0, 0.5]}, 8, 4, 512)
+    v = tiles.binary(np.array([0.1, 0.3, 0.2], dtype=np.float32))
+    assert v.shape == (512,) and v.dtype == np.float32 and 1 <= v.sum() <= 4
+    with pytest.raises(ValueError, match="not observation entries"):
+        StateTiles(names, {"track9": [0.0, 1.0]}, 8, 4, 512)
+
+
+def test_dqn_observation_must_be_features_or_tiles(tmp_path):
+    config = _tiny_config("dqn", tmp_path / "bad")
+    bad = TrainConfig(**{**config.__dict__, "hp": {**config.hp, "observation": "pixels"}})
+    with pytest.raises(ValueError, match="observation must be features or tiles"):
+        train(bad)
