@@ -2,7 +2,7 @@
 # tiled states). Keys: the fields of lkbench.agents.params.DQNNoReplayParams.
 # target_update_interval 1: the target network is the online one (none kept).
 default:
-  total_steps: 40000
+  total_steps: 30000
   observation: tiles
   table_size: 2048
   net_arch: [64]
