@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -143,3 +144,26 @@ def test_a_policy_trained_on_highway_env_evaluates_on_sumo(tmp_path):
     result = evaluate(env, agent, episodes=1)
     env.close()
     assert result["scenario"] == "paper-track-sumo" and result["features"] == cfg["features"]
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run (Debian xvfb)")
+def test_gui_runs_sumo_gui_through_traci():
+    proc = subprocess.run(
+        [
+            "xvfb-run",
+            "-a",
+            sys.executable,
+            "-m",
+            "lkbench",
+            "drive",
+            "sumo-oval",
+            "--gui",
+            "--steps",
+            "30",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "after 30 steps" in proc.stdout

@@ -128,7 +128,10 @@ class SumoBackend:
             sim.load(self._args(seed))
         else:
             _shutdown()
-            sim.start([binary, *self._args(seed)])
+            # sumo-gui waits for its play button unless told to start, and stays open
+            # after the simulation unless told to quit.
+            watch = ["--start", "--quit-on-end", "--delay", "20"] if self.gui else []
+            sim.start([binary, *self._args(seed), *watch])
             _running = sim
         if _owner is not None and _owner is not self:
             _owner._sim = None
