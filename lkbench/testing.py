@@ -51,8 +51,7 @@ def sumo_stadium_track(straight: float, radius: float, width: float) -> Track:
     half_turn = Arc(radius, 180.0, "left")
     segments = (Straight(straight), half_turn, Straight(straight), half_turn)
     scenario = Scenario("stadium", "sumo", SegmentTrack(segments, 2, width / 2))
-    track, _ = track_from_network(build_network(scenario))
-    return track
+    return track_from_network(build_network(scenario)).track
 
 
 def run_scripted(

@@ -32,7 +32,7 @@ from traci.constants import VAR_ANGLE, VAR_POSITION
 from lkbench.backends.base import ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
 from lkbench.dynamics import VehicleModel, VehicleState
-from lkbench.scenario import Scenario, lane_count
+from lkbench.scenario import Scenario
 from lkbench.scr import EgoReading
 
 EGO = "ego"
@@ -60,9 +60,12 @@ class SumoBackend:
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
         self.scenario = scenario
         self.network = build_network(scenario)
-        self.track, self._edge_of_point = track_from_network(self.network, scenario.source)
-        lanes = lane_count(scenario)
-        self.lane_count = lanes if lanes is not None else self._lanes_of_first_edge()
+        road = track_from_network(self.network, scenario.source)
+        self.track, self._edge_of_point, self.lane_count = (
+            road.track,
+            road.edge_of_point,
+            road.lane_count,
+        )
         self.model = VehicleModel(scenario.vehicle)
         ep = scenario.episode
         self.substeps = ep.simulation_frequency // ep.policy_frequency
@@ -75,12 +78,6 @@ class SumoBackend:
         self._collisions = 0
         self._in_contact = False
         self._opponents_xy: list[tuple[float, float]] = []
-
-    def _lanes_of_first_edge(self) -> int:
-        import sumolib
-
-        net = sumolib.net.readNet(str(self.network.net_file))
-        return len(net.getEdge(self.network.loop[0]).getLanes())
 
     @property
     def collisions(self) -> int:

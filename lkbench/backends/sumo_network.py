@@ -248,11 +248,18 @@ def _locate_ids(message: str, inputs: dict[str, Path], scenario_file: str) -> Pr
     return Problem(scenario_file, 0, f"netconvert: {message}")
 
 
-def track_from_network(network: SumoNetwork, file: str = "") -> tuple[Track, np.ndarray]:
-    """The Track of a SUMO loop, from its lanes' shapes (lane 0 is the rightmost).
+@dataclass(frozen=True)
+class NetworkTrack:
+    """The Track of a SUMO loop, the loop index of the edge of each centerline point,
+    and the lane count of the road (that of the loop's first edge)."""
 
-    Returns the Track and, per centerline point, the index of its edge in the loop.
-    """
+    track: Track
+    edge_of_point: np.ndarray
+    lane_count: int
+
+
+def track_from_network(network: SumoNetwork, file: str = "") -> NetworkTrack:
+    """The Track of a SUMO loop, from its lanes' shapes (lane 0 is the rightmost)."""
     import sumolib
 
     net = sumolib.net.readNet(str(network.net_file))
@@ -264,4 +271,5 @@ def track_from_network(network: SumoNetwork, file: str = "") -> tuple[Track, np.
         right = offset_polyline(np.array(lanes[0].getShape()), -lanes[0].getWidth() / 2.0)
         left = offset_polyline(np.array(lanes[-1].getShape()), lanes[-1].getWidth() / 2.0)
         pieces.append((right, left))
-    return track_from_edges(pieces)
+    track, edge_of_point = track_from_edges(pieces)
+    return NetworkTrack(track, edge_of_point, len(net.getEdge(network.loop[0]).getLanes()))
