@@ -22,7 +22,7 @@ from lkbench.termination import TERMINATIONS
 
 app = typer.Typer(
     name="lkbench",
-    help="lkbench: a lane-keeping benchmark for deep RL on highway-env (and SUMO) "
+    help="lkbench: a lane-keeping benchmark for deep RL on highway-env and SUMO "
     "tracks, seen through TORCS's SCR sensors.",
     no_args_is_help=True,
     add_completion=False,
@@ -281,7 +281,11 @@ def train(
             def show(step: int, conv) -> None:
                 if step % 50 == 0:
                     progress.update(
-                        task, completed=step, episodes=conv.episodes, laps=conv.best_laps
+                        task,
+                        completed=step,
+                        total=conv.total_steps,
+                        episodes=conv.episodes,
+                        laps=conv.best_laps,
                     )
 
             try:

@@ -126,6 +126,8 @@ class Convergence:
     """Watches episode rows for the first one that completes the learned laps."""
 
     learned_laps: int
+    total_steps: int | None = None
+    """The training budget, for progress bars."""
     episode: int | None = None
     step: int | None = None
     episodes: int = 0
@@ -165,7 +167,7 @@ def train(
     }
     (out / "config.json").write_text(json.dumps(resolved | {"run": run_info()}, indent=2))
 
-    convergence = Convergence(env.scenario.episode.learned_laps)
+    convergence = Convergence(env.scenario.episode.learned_laps, total)
     logged = EpisodeLog(env, out / "episodes.csv", convergence)
     agent = algo.make(logged, params, config.seed, config.tensorboard)
     start = time.perf_counter()
