@@ -7,6 +7,8 @@ gymnasium env checker, a determinism check, and the centerline driver for laps.
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +54,21 @@ def sumo_stadium_track(straight: float, radius: float, width: float) -> Track:
     segments = (Straight(straight), half_turn, Straight(straight), half_turn)
     scenario = Scenario("stadium", "sumo", SegmentTrack(segments, 2, width / 2))
     return track_from_network(build_network(scenario)).track
+
+
+def run_cli(
+    *args: str, timeout: float = 300, wrapper: tuple[str, ...] = ()
+) -> subprocess.CompletedProcess:
+    """Run ``python -m lkbench ARGS`` in a subprocess, as a user would; capture text.
+
+    ``wrapper`` goes before the interpreter (e.g. ``("xvfb-run", "-a")``).
+    """
+    return subprocess.run(
+        [*wrapper, sys.executable, "-m", "lkbench", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def run_scripted(

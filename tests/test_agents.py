@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +14,7 @@ from lkbench.agents.params import DDACParams, QLearningParams
 from lkbench.agents.registry import ALGORITHMS
 from lkbench.agents.tiles import ActionTiles, TileCoder
 from lkbench.evaluation import evaluate
+from lkbench.testing import run_cli
 from lkbench.train import TrainConfig, load_run, make_env, train
 
 #: Tiny budgets: SB3's replay algorithms start learning after 100 steps here.
@@ -108,37 +107,31 @@ def test_saved_model_reloads_and_evaluates_to_the_same_numbers(tmp_path, algo):
     assert first["per_episode"] == second["per_episode"]
 
 
-def test_cli_train_then_eval(tmp_path):
+@pytest.mark.parametrize("algo", sorted(ALGORITHMS))
+def test_cli_train_then_eval(tmp_path, algo):
     run = tmp_path / "run"
-    cmd = [sys.executable, "-m", "lkbench"]
-    trained = subprocess.run(
-        [
-            *cmd,
-            "train",
-            "--algo",
-            "dqn",
-            "--scenario",
-            "racetrack",
-            "--out",
-            str(run),
-            "--steps",
-            "300",
-            "--hp",
-            "learning_starts=100",
-            "--max-episode-steps",
-            "100",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    hp = [arg for key, value in TINY[algo].items() for arg in ("--hp", f"{key}={value}")]
+    trained = run_cli(
+        "train",
+        "--algo",
+        algo,
+        "--scenario",
+        "racetrack",
+        "--out",
+        str(run),
+        "--steps",
+        "300",
+        "--max-episode-steps",
+        "100",
+        *hp,
     )
     assert trained.returncode == 0, trained.stderr
     config = json.loads((run / "config.json").read_text())
-    assert config["run"]["versions"]["stable-baselines3"]
-    assert config["hyperparameters"]["learning_starts"] == 100
-    evaluated = subprocess.run(
-        [*cmd, "eval", str(run), "--episodes", "2"], capture_output=True, text=True, timeout=300
-    )
+    assert config["algo"] == algo and config["steps"] == 300
+    assert config["run"]["versions"]["stable-baselines3"] and config["run"]["git_commit"]
+    for key, value in TINY[algo].items():
+        assert config["hyperparameters"][key] == value
+    evaluated = run_cli("eval", str(run), "--episodes", "2")
     assert evaluated.returncode == 0, evaluated.stderr
     result = json.loads((run / "eval.json").read_text())
     assert result["seeds"] == [1_000_000, 1_000_001]
@@ -148,23 +141,10 @@ def test_cli_train_then_eval(tmp_path):
 
 
 def test_cli_rejects_unknown_hyperparameters_and_algorithms(tmp_path):
-    cmd = [
-        sys.executable,
-        "-m",
-        "lkbench",
-        "train",
-        "--scenario",
-        "racetrack",
-        "--out",
-        str(tmp_path / "x"),
-        "--steps",
-        "10",
-    ]
-    bad_hp = subprocess.run(
-        [*cmd, "--algo", "qlearn", "--hp", "alpah=0.1"], capture_output=True, text=True, timeout=120
-    )
+    args = ("train", "--scenario", "racetrack", "--out", str(tmp_path / "x"), "--steps", "10")
+    bad_hp = run_cli(*args, "--algo", "qlearn", "--hp", "alpah=0.1", timeout=120)
     assert bad_hp.returncode == 2 and "unknown hyperparameter(s) alpah" in bad_hp.stderr
-    bad_algo = subprocess.run([*cmd, "--algo", "ppo"], capture_output=True, text=True, timeout=120)
+    bad_algo = run_cli(*args, "--algo", "ppo", timeout=120)
     assert bad_algo.returncode == 2 and "unknown algorithm 'ppo'" in bad_algo.stderr
     assert "Traceback" not in bad_hp.stderr + bad_algo.stderr
 

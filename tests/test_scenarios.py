@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from lkbench import scenario as sc
 from lkbench.segments import Straight
+from lkbench.testing import run_cli
 
 BROKEN = Path(__file__).parent / "data" / "broken"
 
@@ -96,22 +95,12 @@ def test_dataclass_defaults_equal_the_schema_defaults():
 
 def test_validate_command_over_bundled_and_broken_files():
     bundled = sorted(str(p) for p in sc.bundled_dir().glob("*.xml"))
-    ok = subprocess.run(
-        [sys.executable, "-m", "lkbench", "scenario", "validate", *bundled],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    ok = run_cli("scenario", "validate", *bundled, timeout=120)
     assert ok.returncode == 0, ok.stderr
     assert ok.stdout.count(": valid") == len(bundled)
     broken = sorted(str(p) for p in BROKEN.glob("*.xml"))
     # One process for the whole corpus: a hang or a crash on any file fails here.
-    bad = subprocess.run(
-        [sys.executable, "-m", "lkbench", "scenario", "validate", *broken],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    bad = run_cli("scenario", "validate", *broken, timeout=120)
     assert bad.returncode == 2
     assert "Traceback" not in bad.stderr
     reported = {line.split(":", 1)[0] for line in bad.stderr.splitlines()}
@@ -127,12 +116,7 @@ def test_missing_file_and_unknown_name():
 
 def test_cli_reports_a_broken_file_in_one_line_and_exits_2():
     path = BROKEN / "unknown-attribute.xml"
-    proc = subprocess.run(
-        [sys.executable, "-m", "lkbench", "drive", str(path), "--steps", "5"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    proc = run_cli("drive", str(path), "--steps", "5", timeout=120)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
@@ -141,12 +125,9 @@ def test_cli_reports_a_broken_file_in_one_line_and_exits_2():
 
 
 def test_show_and_render_from_the_cli(tmp_path):
-    cmd = [sys.executable, "-m", "lkbench", "scenario"]
-    shown = subprocess.run([*cmd, "show", "hairpin"], capture_output=True, text=True, timeout=120)
+    shown = run_cli("scenario", "show", "hairpin", timeout=120)
     assert shown.returncode == 0 and "tightest radius" in shown.stdout
     png = tmp_path / "hairpin.png"
-    drawn = subprocess.run(
-        [*cmd, "render", "hairpin", "-o", str(png)], capture_output=True, text=True, timeout=120
-    )
+    drawn = run_cli("scenario", "render", "hairpin", "-o", str(png), timeout=120)
     assert drawn.returncode == 0, drawn.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -6,8 +6,6 @@ import dataclasses
 import os
 import shutil
 import signal
-import subprocess
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -17,7 +15,7 @@ from gymnasium.utils.env_checker import check_env
 
 from lkbench import scenario as sc
 from lkbench.env import LaneKeepingEnv
-from lkbench.testing import assert_deterministic, run_scripted
+from lkbench.testing import assert_deterministic, run_cli, run_scripted
 
 SUMO_SCENARIOS = [n for n in sc.bundled_names() if sc.load(n).backend == "sumo"]
 BROKEN = Path(__file__).parent / "data" / "broken-sumo"
@@ -98,12 +96,7 @@ def test_one_simulation_per_process_is_enforced_clearly():
 )
 def test_broken_networks_name_the_file_and_exit_2(name, fragment):
     scenario = BROKEN / f"{name}.xml"
-    proc = subprocess.run(
-        [sys.executable, "-m", "lkbench", "drive", str(scenario), "--steps", "5"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    proc = run_cli("drive", str(scenario), "--steps", "5", timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     assert fragment in proc.stderr
@@ -148,22 +141,8 @@ def test_a_policy_trained_on_highway_env_evaluates_on_sumo(tmp_path):
 
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run (Debian xvfb)")
 def test_gui_runs_sumo_gui_through_traci():
-    proc = subprocess.run(
-        [
-            "xvfb-run",
-            "-a",
-            sys.executable,
-            "-m",
-            "lkbench",
-            "drive",
-            "sumo-oval",
-            "--gui",
-            "--steps",
-            "30",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=180,
+    proc = run_cli(
+        "drive", "sumo-oval", "--gui", "--steps", "30", timeout=180, wrapper=("xvfb-run", "-a")
     )
     assert proc.returncode == 0, proc.stderr
     assert "after 30 steps" in proc.stdout
