@@ -339,29 +339,20 @@ def _default_attributes(tag: str) -> dict[str, str]:
 # --- checks of meaning ----------------------------------------------------------------
 
 
-def lap_length(scenario: Scenario) -> float | None:
-    """Length of a lap of the track axis (m), or None while it needs a simulator."""
+def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
+    """Lane count and lap length (m) of the track axis, each None while it needs a
+    simulator to know (SUMO networks); a highway-env road is built once for both."""
     from lkbench.segments import axis_length
 
     track = scenario.track
     if isinstance(track, SegmentTrack):
-        return axis_length(track.segments)
+        return track.lanes, axis_length(track.segments)
     if isinstance(track, HighwayRoadTrack):
         from lkbench.roads import HIGHWAY_ROADS, track_from_road
 
-        return track_from_road(HIGHWAY_ROADS[track.road](track.lanes)).track.length
-    return None
-
-
-def lane_count(scenario: Scenario) -> int | None:
-    track = scenario.track
-    if isinstance(track, SegmentTrack):
-        return track.lanes
-    if isinstance(track, HighwayRoadTrack):
-        from lkbench.roads import HIGHWAY_ROADS
-
-        return HIGHWAY_ROADS[track.road](track.lanes).lane_count
-    return None
+        road = HIGHWAY_ROADS[track.road](track.lanes)
+        return road.lane_count, track_from_road(road).track.length
+    return None, None
 
 
 def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> list[Problem]:
@@ -393,7 +384,7 @@ def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> l
 
     lanes, length = None, None
     try:
-        lanes, length = lane_count(scenario), lap_length(scenario)
+        lanes, length = lanes_and_lap(scenario)
     except ValueError as err:  # a highway-env road that does not take that many lanes
         report("track", str(err))
 
