@@ -151,7 +151,7 @@ def list_scenarios() -> None:
     from lkbench.backends import make_backend
     from lkbench.scenario import bundled_names, load
 
-    table = Table(title="bundled scenarios", caption="gymnasium id: lkbench/<CamelCaseName>-v0")
+    table = Table(title="bundled scenarios", caption="gymnasium id: lkbench/<CamelCaseName>-v1")
     for col in ("name", "backend"):
         table.add_column(col, no_wrap=True)
     for col in ("lap m", "lanes", "opponents", "curves", "min R m"):
@@ -178,7 +178,11 @@ def list_scenarios() -> None:
 def drive(
     scenario: ScenarioArg,
     policy: Annotated[
-        str, typer.Option(help="Scripted policy: centerline, full-throttle, random, standing.")
+        str,
+        typer.Option(
+            help="Scripted policy: centerline (the reference driver), scr-simple (the SCR "
+            "championship's example driver), full-throttle, random, standing."
+        ),
     ] = "centerline",
     termination: Annotated[
         str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
@@ -193,7 +197,7 @@ def drive(
     gui: Annotated[bool, typer.Option(help="Watch in sumo-gui (SUMO scenarios only).")] = False,
 ) -> None:
     """Drive one episode with a scripted policy and report laps, distance, trackPos."""
-    from lkbench.drivers import make_policy
+    from lkbench.drivers import make_policy, scripted_policy
     from lkbench.env import LaneKeepingEnv
     from lkbench.evaluation import run_episode
 
@@ -204,6 +208,7 @@ def drive(
             termination=termination,
             max_steps=steps,
             noisy=noisy,
+            beams_deg=scripted_policy(policy).beams_deg,
             backend_options=options,
         )
         pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)

@@ -1,9 +1,13 @@
-"""Scripted policies: the centerline reference driver and simple baselines.
+"""Scripted policies: the two reference drivers and simple baselines.
 
 The centerline driver is the sanity check of the SCR adapter's signs (it steers from
-SCR's angle and trackPos alone, plus the track's curvature ahead) and the reference
-row of every leaderboard. Its speed plan respects the grip limit: the speed allowed
-by each curve, braked for in advance.
+SCR's angle and trackPos alone, plus the track's curvature ahead) and a reference row
+of every leaderboard. Its speed plan respects the grip limit: the speed allowed by
+each curve, braked for in advance.
+
+The SCR championship's example client (``scr-simple``) reads SCR sensors only, with
+its own 19 beam angles: the honest scripted baseline, and a check that lkbench's
+sensors mean what they mean in TORCS.
 """
 
 from __future__ import annotations
@@ -107,12 +111,74 @@ def _passing_line(state: SCRState, offset: float) -> tuple[float, float]:
     for k in range(13, 23):  # sectors within +-50 degrees of straight ahead
         d = state.opponents[k]
         if d < PASSING_DISTANCE and d < ahead:
-            bearing = math.radians(-180.0 + 10.0 * k + 5.0)
-            lateral = d * math.sin(bearing)
+            clockwise_bearing = math.radians(-180.0 + 10.0 * k + 5.0)
+            lateral = -d * math.sin(clockwise_bearing)  # positive: the opponent is left
             target = -offset if lateral > 0.0 else offset
             ahead, lateral_gap = d, abs(lateral)
     # Behind it while the lateral gap is below a car's width and a margin.
     return target, ahead if lateral_gap < CAR_CLEARANCE else math.inf
+
+
+#: SimpleDriver's own rangefinder angles (its ``init``), clockwise as SCR: -5 is left.
+SIMPLE_DRIVER_BEAMS_DEG = (
+    -90.0, -75.0, -60.0, -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0,
+    5.0, 10.0, 15.0, 20.0, 30.0, 45.0, 60.0, 75.0, 90.0,
+)  # fmt: skip
+
+
+@dataclass
+class SimpleDriver:
+    """The SCR championship's example client, SimpleDriver, ported from its published
+    logic (the C++ and Java client kits of the SCR manual, arXiv:1304.1672).
+
+    Steering: (angle - 0.5 trackPos) over the steering lock, divided further by
+    (speedX - 80) above 80 km/h. Target speed: 150 km/h when the beam straight ahead
+    sees more than 70 m or more than the beams at +-5 degrees, otherwise scaled down
+    by the estimated sharpness of the turn ahead; accel/brake from the sigmoid
+    2 / (1 + exp(speedX - target)) - 1. Off the track, a moderate 0.3 throttle.
+
+    Left out, because lkbench's car cannot do them: the stuck recovery (it reverses,
+    and lkbench has no reverse gear), the gear table (the gearbox is automatic), ABS
+    and the clutch (the vehicle model has no wheel slip).
+    """
+
+    steer_lock: float = 0.366519
+    steer_sensitivity_offset: float = 80.0
+    wheel_sensitivity_coeff: float = 1.0
+    max_speed_dist: float = 70.0
+    max_speed: float = 150.0
+    sin5: float = 0.08716
+    cos5: float = 0.99619
+
+    def act(self, observation: np.ndarray, state: SCRState) -> np.ndarray:
+        steer = max(-1.0, min(1.0, self._steer(state)))
+        accel_and_brake = self._accel(state)
+        accel, brake = max(0.0, accel_and_brake), max(0.0, -accel_and_brake)
+        return np.array([steer, accel, brake], dtype=np.float32)
+
+    def _steer(self, st: SCRState) -> float:
+        target_angle = st.angle - st.trackPos * 0.5
+        if st.speedX > self.steer_sensitivity_offset:
+            return target_angle / (
+                self.steer_lock
+                * (st.speedX - self.steer_sensitivity_offset)
+                * self.wheel_sensitivity_coeff
+            )
+        return target_angle / self.steer_lock
+
+    def _accel(self, st: SCRState) -> float:
+        if not -1.0 < st.trackPos < 1.0:
+            return 0.3
+        right, centre, left = float(st.track[10]), float(st.track[9]), float(st.track[8])
+        if centre > self.max_speed_dist or (centre >= right and centre >= left):
+            target = self.max_speed
+        else:
+            side = right if right > left else left  # the turn goes towards the longer beam
+            h = centre * self.sin5
+            b = side - centre * self.cos5
+            sin_angle = b * b / (h * h + b * b)
+            target = self.max_speed * (centre * sin_angle / self.max_speed_dist)
+        return 2.0 / (1.0 + math.exp(max(-50.0, min(50.0, st.speedX - target)))) - 1.0
 
 
 @dataclass
@@ -140,14 +206,41 @@ class StandingPolicy:
 
 PolicyFactory = Callable[[Track, VehicleParams, np.random.Generator], Policy]
 
-#: Scripted policies by name: (track, vehicle params, rng) -> policy.
-POLICIES: dict[str, PolicyFactory] = {
-    "centerline": lambda track, params, rng: CenterlineDriver(track, params),
-    "full-throttle": lambda track, params, rng: CenterlineDriver(track, params, full_throttle=True),
-    "random": lambda track, params, rng: RandomPolicy(rng),
-    "standing": lambda track, params, rng: StandingPolicy(),
+
+@dataclass(frozen=True)
+class ScriptedPolicy:
+    """A registry entry: how to build the policy, and the beam angles it reads with
+    (an SCR client chooses its 19 angles once, before the race starts)."""
+
+    build: PolicyFactory
+    description: str
+    beams_deg: tuple[float, ...] | None = None
+    """None: the scenario's (SCR's default unless its <sensors> say otherwise)."""
+
+
+#: Scripted policies by name.
+POLICIES: dict[str, ScriptedPolicy] = {
+    "centerline": ScriptedPolicy(
+        lambda track, params, rng: CenterlineDriver(track, params),
+        "follows the axis at the grip limit's speed (reads the track's curvature)",
+    ),
+    "scr-simple": ScriptedPolicy(
+        lambda track, params, rng: SimpleDriver(),
+        "the SCR championship's example driver (SCR sensors only)",
+        SIMPLE_DRIVER_BEAMS_DEG,
+    ),
+    "full-throttle": ScriptedPolicy(
+        lambda track, params, rng: CenterlineDriver(track, params, full_throttle=True),
+        "centerline's steering at full throttle (slides off in curves)",
+    ),
+    "random": ScriptedPolicy(lambda track, params, rng: RandomPolicy(rng), "random actions"),
+    "standing": ScriptedPolicy(lambda track, params, rng: StandingPolicy(), "holds the brake"),
 }
 
 
+def scripted_policy(name: str) -> ScriptedPolicy:
+    return lookup(POLICIES, name, "policy")
+
+
 def make_policy(name: str, track: Track, params: VehicleParams, seed: int) -> Policy:
-    return lookup(POLICIES, name, "policy")(track, params, np.random.default_rng(seed))
+    return scripted_policy(name).build(track, params, np.random.default_rng(seed))

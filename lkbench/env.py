@@ -20,7 +20,7 @@ from lkbench import scenario as scenario_io
 from lkbench.backends import make_backend
 from lkbench.rewards import DEFAULT_REWARD, reward_function
 from lkbench.scenario import Scenario
-from lkbench.scr import DEFAULT_BEAMS_DEG, SCRAdapter, SCRState, feature_set
+from lkbench.scr import SCRAdapter, SCRState, beams_problem, feature_set
 from lkbench.termination import OUT_OF_TRACK, TIME_LIMIT
 from lkbench.termination import termination as termination_scheme
 
@@ -43,12 +43,14 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         max_steps: int | None = None,
         stuck_grace_steps: int | None = None,
         stuck_speed_kmh: float | None = None,
-        beams_deg: Sequence[float] = DEFAULT_BEAMS_DEG,
+        beams_deg: Sequence[float] | None = None,
         backend_options: dict[str, Any] | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
-        ``features`` and ``noisy`` default to the scenario's <sensors>; ``max_steps``
+        ``features``, ``noisy`` and ``beams_deg`` (the 19 rangefinder angles in
+        degrees, SCR's clockwise convention: negative looks left) default to the
+        scenario's <sensors>; ``max_steps``
         overrides its step limit; the stuck numbers override the scheme's grace period
         and speed threshold. ``backend_options`` go to the backend (SUMO: ``gui``).
         """
@@ -59,11 +61,15 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         sensors = self.scenario.sensors
         self.features = feature_set(features or sensors.features)
         self.reward_fn = reward_function(reward)
+        beams = sensors.beams_deg if beams_deg is None else beams_deg
+        problem = beams_problem(beams)
+        if problem:  # before the backend: a SUMO start costs a second
+            raise ValueError(f"beams_deg: {problem}")
         self.max_steps = max_steps or self.scenario.episode.max_steps
         self.backend = make_backend(self.scenario, **(backend_options or {}))
         self.track = self.backend.track
         self.adapter = SCRAdapter(
-            self.track, tuple(beams_deg), sensors.noisy if noisy is None else noisy
+            self.track, tuple(float(a) for a in beams), sensors.noisy if noisy is None else noisy
         )
         self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self.observation_space = gym.spaces.Box(

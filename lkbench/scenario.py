@@ -21,6 +21,7 @@ from pathlib import Path
 from lxml import etree
 
 from lkbench.dynamics import VehicleModel, VehicleParams
+from lkbench.scr import DEFAULT_BEAMS_DEG
 from lkbench.segments import Arc, Clothoid, Segment, Straight, closing_gap, smallest_radius
 
 #: Largest scenario file accepted (bytes). Real scenarios are a few kB.
@@ -140,6 +141,8 @@ class SensorSpec:
 
     noisy: bool = False
     features: str = "lane"
+    beams_deg: tuple[float, ...] = DEFAULT_BEAMS_DEG
+    """The 19 rangefinder angles (degrees, SCR's clockwise convention: negative = left)."""
 
 
 @dataclass(frozen=True)
@@ -292,7 +295,11 @@ def _build(root: etree._Element, file: str, lines: dict[str, int]) -> Scenario:
             int(ep["learnedLaps"]),
         ),
         vehicle=VehicleParams(grip=float(veh["grip"])),
-        sensors=SensorSpec(sen["noisy"] in ("true", "1"), sen["features"]),
+        sensors=SensorSpec(
+            sen["noisy"] in ("true", "1"),
+            sen["features"],
+            tuple(float(a) for a in sen["beams"].split()),
+        ),
         description=" ".join((root.findtext("description") or "").split()),
         source=file,
     )
@@ -357,7 +364,7 @@ def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
 
 def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> list[Problem]:
     """Everything wrong with a scenario's meaning, one Problem each."""
-    from lkbench.scr import FEATURE_SETS
+    from lkbench.scr import FEATURE_SETS, beams_problem
 
     lines = lines or {}
     file = scenario.source or "<scenario>"
@@ -423,6 +430,9 @@ def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> l
             f"unknown feature set {scenario.sensors.features!r}; choose one of "
             f"{', '.join(FEATURE_SETS)}",
         )
+    beams = beams_problem(scenario.sensors.beams_deg)
+    if beams:
+        report("sensors", f"sensors beams: {beams}")
     return problems
 
 
@@ -537,7 +547,13 @@ def to_xml(scenario: Scenario) -> bytes:
         learnedLaps=str(ep.learned_laps),
     )
     s = scenario.sensors
-    etree.SubElement(root, "sensors", noisy="true" if s.noisy else "false", features=s.features)
+    etree.SubElement(
+        root,
+        "sensors",
+        noisy="true" if s.noisy else "false",
+        features=s.features,
+        beams=" ".join(_num(a) for a in s.beams_deg),
+    )
     etree.indent(root, space="  ")
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
 

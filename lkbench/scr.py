@@ -8,12 +8,18 @@ Names, units and signs follow the SCR championship manual (see ``shared/SCR.md``
   RIGHT edge.
 - ``speedX``/``speedY``: velocity along the car's axis / to its left, km/h.
 - ``track``: 19 rangefinders to the road edge, metres, capped at 200, all -1 while
-  |trackPos| > 1. Beam angles are relative to the car axis, positive to the LEFT
-  (counter-clockwise, the sign of steer); the default is -90..+90 in 10 degree steps,
-  so ``track[0]`` looks right, ``track[9]`` straight ahead, ``track[18]`` left.
-- ``opponents``: 36 sectors of 10 degrees, sector k covering relative bearings
-  [-180 + 10k, -170 + 10k) (positive to the left); centre-to-centre distance to the
-  closest opponent, 200 when none within 200 m.
+  |trackPos| > 1. Beam angles are relative to the car axis and span CLOCKWISE, as in
+  SCR: a NEGATIVE angle looks LEFT. The default is -90..+90 in 10 degree steps, so
+  ``track[0]`` looks left, ``track[9]`` straight ahead, ``track[18]`` right. (Source:
+  the SCR manual, arXiv:1304.1672, table 1, and the championship server's sensor code,
+  which hands the negative of (tangent - yaw + beam angle) to its edge search, where a
+  positive angle meets the left border; its SimpleDriver reads track[10] as "+5
+  degrees, right".)
+- ``opponents``: 36 sectors of 10 degrees spanning CLOCKWISE from -180 to +180, as in
+  SCR: sector k holds clockwise bearings [-180 + 10k, -170 + 10k), so an opponent 90
+  degrees to the left is in sector 9, to the right in sector 27, just right of the
+  axis in 18, just left in 17 (the server computes (yaw - bearing) + 180, over 10).
+  Centre-to-centre distance to the closest opponent, 200 when none within 200 m.
 - ``laps``: completed laps, each one a whole track length of net forward progress
   since the episode started (starts need not be on the start line); ``distRaced`` is
   that net progress in metres (negative after driving backwards from the start).
@@ -36,7 +42,11 @@ from lkbench.track import Track, wrap_angle
 
 #: Rangefinder and opponent sensor range (metres), as SCR.
 SENSOR_RANGE = 200.0
-#: SCR's default beam angles (degrees, positive to the left of the car axis).
+#: Version of the sensor directions. 1: rangefinders and opponent sectors counter-
+#: clockwise (mirrored against SCR); 2: clockwise, as SCR. Recorded in every run's
+#: config.json, so that a policy is never driven with mirrored inputs.
+SENSOR_CONVENTION = 2
+#: SCR's default beam angles (degrees, clockwise: negative looks left of the car axis).
 DEFAULT_BEAMS_DEG = tuple(float(a) for a in range(-90, 91, 10))
 #: Relative noise (standard deviation over value) with SCR's ``-noisy`` flag.
 TRACK_NOISE = 0.10
@@ -112,6 +122,26 @@ class EgoReading(NamedTuple):
     rpm: float = 0.0
 
 
+def beams_problem(beams_deg: Sequence[float]) -> str | None:
+    """What is wrong with a set of rangefinder angles, or None.
+
+    SCR asks for 19 angles in [-180, 180] degrees (clockwise, negative = left); it
+    requires no order (a client may send any 19 angles), and neither does lkbench.
+    """
+    try:
+        angles = [float(a) for a in beams_deg]
+    except (TypeError, ValueError):
+        return f"rangefinder angles must be numbers, got {beams_deg!r}"
+    if len(angles) != 19:
+        return f"SCR has 19 rangefinders, got {len(angles)} angles"
+    for k, a in enumerate(angles):
+        if not math.isfinite(a):
+            return f"angle {k} is {a}: rangefinder angles must be finite"
+        if not -180.0 <= a <= 180.0:
+            return f"angle {k} is {a:g} degrees, outside SCR's [-180, 180]"
+    return None
+
+
 @dataclass
 class _LapState:
     hint: int = 0
@@ -138,9 +168,11 @@ class SCRAdapter:
     rng: np.random.Generator = field(default_factory=np.random.default_rng)
 
     def __post_init__(self) -> None:
-        if len(self.beams_deg) != 19:
-            raise ValueError(f"SCR has 19 rangefinders, got {len(self.beams_deg)} angles")
-        self._beams = np.radians(np.asarray(self.beams_deg, dtype=float))
+        problem = beams_problem(self.beams_deg)
+        if problem:
+            raise ValueError(f"beams_deg: {problem}")
+        # Stored counter-clockwise (world angle = yaw + beam): SCR's clockwise angles negated.
+        self._beams = -np.radians(np.asarray(self.beams_deg, dtype=float))
         self._ux = np.empty(19)
         self._uy = np.empty(19)
         self._lap = _LapState()
@@ -218,8 +250,8 @@ class SCRAdapter:
             dist = math.hypot(dx, dy)
             if dist >= SENSOR_RANGE:
                 continue
-            bearing = wrap_angle(math.atan2(dy, dx) - ego.yaw)
-            sector = int((math.degrees(bearing) + 180.0) // 10.0) % 36
+            clockwise_bearing = wrap_angle(ego.yaw - math.atan2(dy, dx))
+            sector = int((math.degrees(clockwise_bearing) + 180.0) // 10.0) % 36
             if self.noisy:
                 dist *= 1.0 + OPPONENT_NOISE * float(self.rng.standard_normal())
             if dist < out[sector]:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lkbench.drivers import make_policy
+from lkbench.drivers import make_policy, scripted_policy
 from lkbench.env import LaneKeepingEnv
 from lkbench.evaluation import EpisodeRecord, run_episode
 from lkbench.track import Track
@@ -74,7 +74,17 @@ def run_cli(
 def run_scripted(
     env: LaneKeepingEnv, policy: str = "centerline", seed: int = 0, max_steps: int | None = None
 ) -> EpisodeRecord:
-    """One episode of a scripted policy (see ``lkbench.drivers.POLICIES``), recorded."""
+    """One episode of a scripted policy (see ``lkbench.drivers.POLICIES``), recorded.
+
+    A policy that reads with its own beam angles (``scr-simple``) needs an env built
+    with them (``beams_deg=scripted_policy(name).beams_deg``); otherwise it would read
+    the wrong rangefinders, so that is refused.
+    """
+    wanted = scripted_policy(policy).beams_deg
+    if wanted is not None and tuple(env.adapter.beams_deg) != tuple(wanted):
+        raise ValueError(
+            f"policy {policy!r} reads with beams {list(wanted)}; build the env with them"
+        )
     pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
     return run_episode(env, pilot, seed, max_steps=max_steps, record=True)
 

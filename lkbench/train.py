@@ -27,6 +27,7 @@ from lkbench.agents.registry import algorithm
 from lkbench.env import LaneKeepingEnv
 from lkbench.metrics import EpisodeMetrics
 from lkbench.runinfo import run_info
+from lkbench.scr import SENSOR_CONVENTION
 
 EPISODE_FIELDS = (
     "episode", "steps", "total_steps", "return", "laps", "distance_m", "cause",
@@ -164,6 +165,7 @@ def train(
         "learned_laps": env.scenario.episode.learned_laps,
         "max_episode_steps": env.max_steps,
         "hyperparameters": dataclasses.asdict(params),
+        "sensor_convention": SENSOR_CONVENTION,
     }
     (out / "config.json").write_text(json.dumps(resolved | {"run": run_info()}, indent=2))
 
@@ -211,9 +213,22 @@ def _require_tensorboard() -> None:
         ) from None
 
 
+def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
+    """Refuse a run trained with other sensor directions: its policy would be driven
+    with mirrored rangefinders and opponent sectors."""
+    recorded = cfg.get("sensor_convention", 1)  # runs before the field were convention 1
+    if recorded != SENSOR_CONVENTION:
+        raise ValueError(
+            f"{run_dir}: trained with sensor convention {recorded} (rangefinders and "
+            f"opponent sectors counter-clockwise, mirrored against SCR); this lkbench reads "
+            f"them clockwise as SCR (convention {SENSOR_CONVENTION}): retrain the run"
+        )
+
+
 def load_run(run_dir: Path) -> tuple[dict[str, Any], Any]:
     """A finished run's config and its trained agent (on the run's own env)."""
     cfg = json.loads((run_dir / "config.json").read_text())
+    check_sensor_convention(cfg, run_dir)
     algo = algorithm(cfg["algo"])
     params = algo.params(**cfg["hyperparameters"])
     env = make_env(cfg)

@@ -50,10 +50,11 @@ def test_rangefinders_on_a_straight(stadium, offset):
     beams = dict(zip(range(-90, 91, 10), st.track, strict=True))
     tol = EDGE_TOLERANCE  # edges are simplified polylines, accurate to this
     left, right = WIDTH / 2 - offset, WIDTH / 2 + offset
-    assert beams[90] == pytest.approx(left, abs=tol)
-    assert beams[-90] == pytest.approx(right, abs=tol)
-    assert beams[30] == pytest.approx(left / math.sin(math.radians(30)), abs=2 * tol)
-    assert beams[-60] == pytest.approx(right / math.sin(math.radians(60)), abs=2 * tol)
+    # SCR's clockwise beams: negative angles look left.
+    assert beams[-90] == pytest.approx(left, abs=tol)
+    assert beams[90] == pytest.approx(right, abs=tol)
+    assert beams[-30] == pytest.approx(left / math.sin(math.radians(30)), abs=2 * tol)
+    assert beams[60] == pytest.approx(right / math.sin(math.radians(60)), abs=2 * tol)
     assert beams[0] == pytest.approx(200.0)  # 400 m of straight ahead: capped
 
 
@@ -65,15 +66,16 @@ def test_rangefinders_read_minus_one_off_track(stadium):
 
 def test_opponent_straight_ahead_is_in_the_front_sector(stadium):
     st = read(stadium, 100.0, 0.0, opponents=[(120.0, 0.5)])
-    assert int(np.argmin(st.opponents)) == 18  # bearings [0, 10) degrees
-    assert st.opponents[18] == pytest.approx(math.hypot(20.0, 0.5))
-    assert np.all(np.delete(st.opponents, 18) == 200.0)
+    assert int(np.argmin(st.opponents)) == 17  # 0.5 m left: clockwise bearings [-10, 0)
+    assert st.opponents[17] == pytest.approx(math.hypot(20.0, 0.5))
+    assert np.all(np.delete(st.opponents, 17) == 200.0)
 
 
 def test_opponent_behind_and_right(stadium):
     st = read(stadium, 100.0, 0.0, opponents=[(80.0, -0.5), (100.0, -30.0)])
-    assert st.opponents[0] == pytest.approx(math.hypot(20.0, 0.5))  # [-180, -170)
-    assert st.opponents[9] == pytest.approx(30.0)  # straight right: [-90, -80)
+    # Behind, 0.5 m right: clockwise bearing just below 180, sector 35 ([170, 180)).
+    assert st.opponents[35] == pytest.approx(math.hypot(20.0, 0.5))
+    assert st.opponents[27] == pytest.approx(30.0)  # straight right: [90, 100)
 
 
 def test_opponent_beyond_range_is_not_seen(stadium):

@@ -14,6 +14,7 @@ from lkbench.agents.params import DDACParams, QLearningParams
 from lkbench.agents.registry import ALGORITHMS
 from lkbench.agents.tiles import ActionTiles, TileCoder
 from lkbench.evaluation import evaluate
+from lkbench.scr import SENSOR_CONVENTION
 from lkbench.testing import run_cli
 from lkbench.train import TrainConfig, load_run, make_env, train
 
@@ -138,6 +139,24 @@ def test_cli_train_then_eval(tmp_path, algo):
     assert len(result["per_episode"]) == 2
     header = (run / "trajectory.csv").read_text().splitlines()[0]
     assert header.startswith("step,x,y,s,trackPos,steer")
+    assert config["sensor_convention"] == SENSOR_CONVENTION
+
+
+def test_eval_refuses_a_run_recorded_with_mirrored_sensors(tmp_path):
+    run = tmp_path / "run"
+    trained = run_cli(
+        "train", "--algo", "qlearn", "--scenario", "racetrack", "--out", str(run),
+        "--steps", "50", "--max-episode-steps", "50",
+    )  # fmt: skip
+    assert trained.returncode == 0, trained.stderr
+    config = json.loads((run / "config.json").read_text())
+    del config["sensor_convention"]  # as every run written before the field existed
+    (run / "config.json").write_text(json.dumps(config))
+    refused = run_cli("eval", str(run), "--episodes", "1")
+    assert refused.returncode == 2
+    assert refused.stderr.count("\n") == 1 and "Traceback" not in refused.stderr
+    assert "sensor convention 1" in refused.stderr and "retrain" in refused.stderr
+    assert not (run / "eval.json").exists()
 
 
 def test_cli_rejects_unknown_hyperparameters_and_algorithms(tmp_path):
@@ -167,7 +186,7 @@ def test_the_readme_example_runs():
     import gymnasium as gym
     from stable_baselines3 import SAC
 
-    env = gym.make("lkbench/Racetrack-v0", termination="out-of-track", max_steps=1000)
+    env = gym.make("lkbench/Racetrack-v1", termination="out-of-track", max_steps=1000)
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [64, 64]}, seed=0, learning_starts=50)
     model.learn(total_timesteps=120)
     obs, info = env.reset(seed=1)

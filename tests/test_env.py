@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lkbench
+from lkbench.drivers import scripted_policy
 from lkbench.env import LaneKeepingEnv
 from lkbench.scenario import bundled_names
 from lkbench.testing import assert_deterministic, run_scripted
@@ -18,7 +19,7 @@ IDS = lkbench.register_envs()
 def test_registration_is_idempotent_and_covers_every_bundled_scenario():
     assert lkbench.register_envs() == IDS
     assert {lkbench.env_id(n) for n in bundled_names()} == set(IDS)
-    assert "lkbench/Racetrack-v0" in IDS
+    assert "lkbench/Racetrack-v1" in IDS
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -34,7 +35,7 @@ def test_same_seed_same_actions_same_observations(name):
 
 
 def test_make_takes_termination_features_and_reward():
-    env = gym.make("lkbench/Racetrack-v0", termination="stuck", features="paper", reward="forward")
+    env = gym.make("lkbench/Racetrack-v1", termination="stuck", features="paper", reward="forward")
     obs, info = env.reset(seed=1)
     assert obs.shape == (2,)
     assert env.unwrapped.termination.name == "stuck"
@@ -80,6 +81,41 @@ def test_centerline_driver_laps_every_bundled_scenario(name):
     result = run_scripted(env, "centerline")
     assert result.summary["laps"] >= 1, result.summary
     assert result.summary["cause"] == "time-limit"
+
+
+@pytest.mark.parametrize("name", bundled_names())
+def test_scr_example_driver_laps_every_bundled_scenario_on_the_road(name):
+    """SCR's SimpleDriver reads SCR sensors only: mirrored beams would steer it off."""
+    beams = scripted_policy("scr-simple").beams_deg
+    env = LaneKeepingEnv(name, termination="out-of-track", max_steps=1200, beams_deg=beams)
+    result = run_scripted(env, "scr-simple")
+    env.close()
+    assert result.summary["laps"] >= 1, result.summary
+    assert result.max_abs_track_pos < 1.0
+    assert result.summary["cause"] == "time-limit"
+
+
+@pytest.mark.parametrize(
+    ("beams", "message"),
+    [
+        (list(range(18)), "SCR has 19 rangefinders, got 18 angles"),
+        ([0.0] * 18 + [190.0], "angle 18 is 190 degrees, outside SCR's \\[-180, 180\\]"),
+        ([0.0] * 18 + [float("nan")], "angle 18 is nan: rangefinder angles must be finite"),
+        (["left"] * 19, "rangefinder angles must be numbers"),
+    ],
+)
+def test_bad_beam_angles_fail_at_construction(beams, message):
+    with pytest.raises(ValueError, match=f"beams_deg: {message}"):
+        LaneKeepingEnv("racetrack", beams_deg=beams)
+
+
+def test_beam_angles_need_no_order():
+    """SCR requires nothing of the order of a client's angles; neither does lkbench."""
+    env = LaneKeepingEnv("racetrack", beams_deg=[90.0 - 10.0 * k for k in range(19)])
+    _, info = env.reset(seed=0)
+    reference = LaneKeepingEnv("racetrack")
+    _, ref = reference.reset(seed=0)
+    np.testing.assert_allclose(info["scr"].track, ref["scr"].track[::-1])
 
 
 def test_full_throttle_slides_off_the_track():

@@ -40,6 +40,9 @@ EXPECTED = {
     "empty.xml": [(1, "Document is empty")],
     "wrong-root.xml": [(2, "No matching global declaration")],
     "deep-nesting.xml": [(2, "Excessive depth")],
+    "beams-out-of-range.xml": [(6, "angle 18 is 200 degrees, outside SCR's [-180, 180]")],
+    "beams-count.xml": [(8, "SCR has 19 rangefinders, got 7 angles")],
+    "beams-nan.xml": [(6, "angle 9 is nan: rangefinder angles must be finite")],
 }
 
 
