@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from lkbench.bench.suites import SuiteError
 from lkbench.scenario import ScenarioError
 from lkbench.termination import TERMINATIONS
 
@@ -44,7 +45,7 @@ def user_errors() -> Iterator[None]:
     """Turn input errors into one line each on stderr and exit code 2."""
     try:
         yield
-    except ScenarioError as err:
+    except (ScenarioError, SuiteError) as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
         raise typer.Exit(INPUT_ERROR) from None
@@ -351,6 +352,147 @@ def evaluate_run(
         f"learned {m['learned_share']:.0%} -> {target / 'eval.json'}",
         soft_wrap=True,
     )
+
+
+@app.command("suites")
+def list_suites() -> None:
+    """List the bundled benchmark suites: cells, seeds and estimated time."""
+    import os
+
+    from lkbench.bench.cells import expand
+    from lkbench.bench.suites import bundled_suites, load_suite
+
+    workers = os.cpu_count() or 1
+    table = Table(title="bundled suites", caption=f"estimates on {workers} workers")
+    for column in ("suite", "cells", "estimate", "what"):
+        table.add_column(column)
+    for name in bundled_suites():
+        with user_errors():
+            suite = load_suite(name)
+            cells = expand(suite)
+        estimate = sum(c.estimate_seconds() for c in cells) / workers
+        table.add_row(
+            name,
+            str(len(cells)),
+            _duration(estimate),
+            f"{suite.description}\n[dim]{', '.join(suite.algorithms)} | "
+            f"{', '.join(suite.scenarios)} | seeds {', '.join(map(str, suite.seeds))}[/dim]",
+        )
+    console.print(table)
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    minutes = seconds / 60
+    return f"{minutes:.0f} min" if minutes < 90 else f"{minutes / 60:.1f} h"
+
+
+@app.command()
+def bench(
+    suite: Annotated[
+        str, typer.Option(help="A bundled suite (see `lkbench suites`) or a suite file.")
+    ] = "quick",
+    workers: Annotated[
+        int | None,
+        typer.Option(min=1, help="Cells at once (default: the cores; Ray: the cluster's CPUs)."),
+    ] = None,
+    executor: Annotated[
+        str, typer.Option(help="local (processes here) or ray (pip install 'lkbench[ray]').")
+    ] = "local",
+    ray_address: Annotated[
+        str | None, typer.Option(help="An existing Ray cluster (default: a local Ray).")
+    ] = None,
+    results: Annotated[str, typer.Option(help="Results directory.")] = "results",
+    dry_run: Annotated[
+        bool, typer.Option(help="Print the grid and the estimated time; run nothing.")
+    ] = False,
+    markdown: Annotated[
+        str | None, typer.Option(help="Also write the summary table as Markdown here.")
+    ] = None,
+) -> None:
+    """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
+    process each, resumable (finished cells are kept; rerun the same command to go on).
+
+    Exit code 0 when every cell finished, 1 when a cell failed twice, 2 for bad input,
+    130 when interrupted (Ctrl-C; the command to resume is printed).
+    """
+    import os
+    from pathlib import Path
+
+    from lkbench.bench.cells import expand
+    from lkbench.bench.display import BenchDisplay, markdown_table, summary_table
+    from lkbench.bench.executors import make_executor
+    from lkbench.bench.runner import (
+        BenchState,
+        finished_records,
+        prepare,
+        run_cells,
+        suite_directory,
+        suite_lock,
+        summary_rows,
+    )
+    from lkbench.bench.suites import load_suite
+
+    root = Path(results)
+    with user_errors():
+        spec = load_suite(suite)
+        cells = expand(spec)
+    directory = suite_directory(root, spec)
+    resume = f"lkbench bench --suite {suite} --results {results}"
+    if dry_run:
+        _print_grid(cells, directory, workers or os.cpu_count() or 1)
+        return
+    with user_errors(), suite_lock(directory):
+        states = prepare(spec, cells, root)
+        runner = make_executor(executor, workers, ray_address)
+        state = BenchState(states, runner.slots)
+        console.print(
+            f"[bold]{spec.name}[/bold]: {len(cells)} cells on {runner.slots} {executor} "
+            f"workers -> {directory}",
+            soft_wrap=True,
+        )
+        try:
+            with BenchDisplay(errors) as display:
+                run_cells(state, runner, display)
+        except KeyboardInterrupt:
+            print(
+                f"interrupted: {len(state.done) + state.skipped} of {len(cells)} cells are "
+                f"finished and kept; resume with: {resume}",
+                file=sys.stderr,
+            )
+            raise typer.Exit(130) from None
+    rows = summary_rows(finished_records(states))
+    console.print(summary_table(rows, f"{spec.name}: {len(cells)} cells"))
+    if markdown:
+        Path(markdown).write_text(markdown_table(rows) + "\n")
+    ran = len(state.done)
+    console.print(
+        f"{ran} cells run now, {state.skipped} finished before, {len(state.failed)} failed; "
+        f"results in {directory}",
+        soft_wrap=True,
+    )
+    if state.failed:
+        for cs in state.failed:
+            print(f"failed: {cs.cell.label}: see {cs.directory / 'error.json'}", file=sys.stderr)
+        print(f"rerun failed cells with: {resume}", file=sys.stderr)
+        raise typer.Exit(1)
+
+
+def _print_grid(cells, directory, workers: int) -> None:
+    from lkbench.bench.cells import Status, status
+
+    table = Table(title=f"{len(cells)} cells -> {directory}")
+    for column in ("cell", "steps", "estimate", "state"):
+        table.add_column(column)
+    todo = 0.0
+    for cell in cells:
+        st = status(directory / cell.cell_id)
+        if st is not Status.FINISHED:
+            todo += cell.estimate_seconds()
+        table.add_row(cell.label, f"{cell.steps:,}", _duration(cell.estimate_seconds()), st.value)
+    console.print(table)
+    console.print(f"estimated time left on {workers} workers: {_duration(todo / workers)}")
 
 
 def _training_progress() -> Progress:

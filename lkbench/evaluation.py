@@ -8,7 +8,6 @@ every leaderboard number comes from.
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -19,6 +18,7 @@ import numpy as np
 from lkbench.drivers import Policy
 from lkbench.env import LaneKeepingEnv
 from lkbench.metrics import EpisodeMetrics
+from lkbench.records import write_json
 from lkbench.scr import SCRState
 
 #: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
@@ -137,7 +137,7 @@ def evaluate(
     }
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        (out / "eval.json").write_text(json.dumps(result, indent=2, default=_jsonable))
+        write_json(out / "eval.json", result)
         with (out / "trajectory.csv").open("w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(TRAJECTORY_FIELDS)
@@ -150,9 +150,3 @@ def _means(rows: list[dict]) -> dict:
     means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
     means["learned_share"] = float(np.mean([r["learned"] for r in rows]))
     return means
-
-
-def _jsonable(value: object) -> object:
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,6 +25,7 @@ from lkbench.agents.base import load_hyperparameters
 from lkbench.agents.registry import algorithm
 from lkbench.env import LaneKeepingEnv
 from lkbench.metrics import EpisodeMetrics
+from lkbench.records import read_json, write_json
 from lkbench.runinfo import run_info
 from lkbench.scr import SENSOR_CONVENTION
 
@@ -167,7 +167,7 @@ def train(
         "hyperparameters": dataclasses.asdict(params),
         "sensor_convention": SENSOR_CONVENTION,
     }
-    (out / "config.json").write_text(json.dumps(resolved | {"run": run_info()}, indent=2))
+    write_json(out / "config.json", resolved | {"run": run_info()})
 
     convergence = Convergence(env.scenario.episode.learned_laps, total)
     logged = EpisodeLog(env, out / "episodes.csv", convergence)
@@ -200,7 +200,7 @@ def train(
         "steps_per_s": round(total / elapsed, 1),
         "model": model.name,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    write_json(out / "summary.json", summary)
     return summary
 
 
@@ -227,7 +227,7 @@ def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
 
 def load_run(run_dir: Path) -> tuple[dict[str, Any], Any]:
     """A finished run's config and its trained agent (on the run's own env)."""
-    cfg = json.loads((run_dir / "config.json").read_text())
+    cfg = read_json(run_dir / "config.json")
     check_sensor_convention(cfg, run_dir)
     algo = algorithm(cfg["algo"])
     params = algo.params(**cfg["hyperparameters"])

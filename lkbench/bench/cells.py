@@ -1,0 +1,143 @@
+"""Cells: one training run plus the one evaluation, identified by what defines it.
+
+A cell's identity is the hash of its resolved configuration (algorithm, scenario file
+contents, scheme, seed, budget, reward, resolved hyperparameters, episode cap,
+learned laps, evaluation episodes) and of lkbench's version and sensor convention:
+change any of them and it is another cell, whose results are never confused with the
+old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
+
+``cell.json``      the cell's configuration (written by the harness before it runs)
+``run/``           the training run (``lkbench train``'s run directory)
+``eval/``          ``eval.json`` and ``trajectory.csv`` of the evaluation
+``progress.json``  the running cell's episode, steps and best laps (for the display)
+``worker.log``     what the cell's process printed, every attempt
+``error.json``     the last failure: exit code and traceback (kept for the user)
+``record.json``    the finished cell's record, written last and atomically: a cell
+                   is finished exactly when this file exists and parses
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from lkbench import __version__
+from lkbench.bench.suites import Suite, estimate_cell_seconds
+from lkbench.records import read_json
+from lkbench.scenario import load as load_scenario
+from lkbench.scr import SENSOR_CONVENTION
+
+RECORD = "record.json"
+CELL = "cell.json"
+PROGRESS = "progress.json"
+ERROR = "error.json"
+LOG = "worker.log"
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One cell of a suite's grid, resolved (every default made explicit)."""
+
+    suite: str
+    algo: str
+    scenario: str
+    termination: str
+    seed: int
+    steps: int
+    reward: str
+    max_episode_steps: int
+    learned_laps: int
+    eval_episodes: int
+    hp: dict[str, Any] = field(default_factory=dict)
+    """The suite's hyperparameter overrides for this algorithm."""
+    identity: dict[str, Any] = field(default_factory=dict, compare=False)
+    """What the id hashes: this configuration, the resolved hyperparameters, the
+    scenario file's hash, lkbench's version and sensor convention."""
+
+    @property
+    def scenario_name(self) -> str:
+        return Path(self.scenario).stem if self.scenario.endswith(".xml") else self.scenario
+
+    @property
+    def cell_id(self) -> str:
+        digest = hashlib.sha256(json.dumps(self.identity, sort_keys=True).encode()).hexdigest()[:12]
+        return f"{self.algo}-{self.scenario_name}-{self.termination}-s{self.seed}-{digest}"
+
+    @property
+    def label(self) -> str:
+        return f"{self.algo} {self.scenario_name} {self.termination} seed {self.seed}"
+
+    def estimate_seconds(self) -> float:
+        return estimate_cell_seconds(
+            self.algo, self.steps, self.eval_episodes, self.max_episode_steps
+        )
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self) | {"cell_id": self.cell_id}
+
+
+def expand(suite: Suite) -> list[Cell]:
+    """The suite's grid, in a stable order (scenario, algorithm, scheme, seed)."""
+    from lkbench.agents.base import load_hyperparameters
+    from lkbench.agents.registry import algorithm
+    from lkbench.rewards import DEFAULT_REWARD
+
+    cells = []
+    for scenario in suite.scenarios:
+        sc = load_scenario(scenario)
+        scenario_sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
+        for algo in suite.algorithms:
+            hp = suite.hyperparameters.get(algo, {})
+            params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
+            for termination in suite.terminations:
+                for seed in suite.seeds:
+                    config = {
+                        "algo": algo,
+                        "scenario": scenario,
+                        "termination": termination,
+                        "seed": seed,
+                        "steps": suite.steps.get(algo, params.total_steps),
+                        "reward": suite.reward or DEFAULT_REWARD,
+                        "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
+                        "learned_laps": suite.learned_laps or sc.episode.learned_laps,
+                        "eval_episodes": suite.eval_episodes,
+                        "hp": hp,
+                    }
+                    identity = config | {
+                        "scenario": sc.name,
+                        "scenario_sha256": scenario_sha,
+                        "hyperparameters": dataclasses.asdict(params),
+                        "lkbench": __version__,
+                        "sensor_convention": SENSOR_CONVENTION,
+                    }
+                    cells.append(Cell(suite=suite.name, identity=identity, **config))
+    return cells
+
+
+class Status(Enum):
+    FINISHED = "finished"
+    PENDING = "pending"
+    CORRUPT = "corrupt"
+    """A record.json that does not parse (truncated on disk): the cell runs again."""
+
+
+def status(cell_dir: Path) -> Status:
+    record = cell_dir / RECORD
+    if not record.exists():
+        return Status.PENDING
+    try:
+        data = read_json(record)
+    except (ValueError, OSError):
+        return Status.CORRUPT
+    if not isinstance(data, dict) or data.get("cell_id") != cell_dir.name:
+        return Status.CORRUPT
+    return Status.FINISHED
+
+
+def read_record(cell_dir: Path) -> dict[str, Any]:
+    return read_json(cell_dir / RECORD)

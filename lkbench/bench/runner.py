@@ -1,0 +1,238 @@
+"""Run a suite: expand it into cells, run what is not finished, retry failures once.
+
+The results of suite S live in ``<results>/S/``: ``suite.json`` (the suite as run and
+its cell ids), a ``.lock`` held while a harness runs (a second one refuses), and one
+directory per cell (see :mod:`lkbench.bench.cells`). Finished cells are never run
+again; unfinished, interrupted or corrupt ones run from scratch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fcntl
+import os
+import statistics
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from lkbench.bench.cells import CELL, ERROR, LOG, PROGRESS, Cell, Status, read_record, status
+from lkbench.bench.executors import Executor
+from lkbench.bench.suites import Suite
+from lkbench.records import read_json, write_json
+
+#: A failing cell runs once more before it counts as failed.
+ATTEMPTS = 2
+POLL_S = 0.25
+LOCK = ".lock"
+
+
+class SuiteLocked(ValueError):
+    """Another harness is running the same suite into the same results directory."""
+
+
+@dataclass
+class CellState:
+    """The harness's view of one cell while the suite runs."""
+
+    cell: Cell
+    directory: Path
+    attempts: int = 0
+    started: float | None = None
+    duration: float | None = None
+    error: str | None = None
+
+
+@dataclass
+class BenchState:
+    """Everything the progress display shows; updated by :func:`run_cells`."""
+
+    cells: list[CellState]
+    workers: int
+    done: list[CellState] = field(default_factory=list)
+    skipped: int = 0
+    failed: list[CellState] = field(default_factory=list)
+    running: list[CellState] = field(default_factory=list)
+    queue: list[CellState] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def eta_seconds(self) -> float:
+        """Seconds left: finished cells' mean duration per algorithm (the suite's
+        estimate where none finished yet) over the workers."""
+        measured: dict[str, list[float]] = defaultdict(list)
+        for cs in self.done:
+            if cs.duration is not None:
+                measured[cs.cell.algo].append(cs.duration)
+
+        def duration(cs: CellState) -> float:
+            runs = measured.get(cs.cell.algo)
+            return statistics.fmean(runs) if runs else cs.cell.estimate_seconds()
+
+        now = time.monotonic()
+        left = sum(duration(cs) for cs in self.queue)
+        left += sum(max(0.0, duration(cs) - (now - (cs.started or now))) for cs in self.running)
+        return left / max(1, self.workers)
+
+
+def suite_directory(results: Path, suite: Suite) -> Path:
+    return results / suite.name
+
+
+@contextmanager
+def suite_lock(directory: Path) -> Iterator[None]:
+    """Hold ``directory/.lock`` (flock: released by the kernel if the harness dies)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / LOCK
+    handle = path.open("a+")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.seek(0)
+        holder = handle.read().strip() or "?"
+        handle.close()
+        raise SuiteLocked(
+            f"{directory}: another lkbench bench (pid {holder}) is running this suite into "
+            "this results directory; wait for it to end or stop it"
+        ) from None
+    handle.seek(0)
+    handle.truncate()
+    handle.write(str(os.getpid()))
+    handle.flush()
+    try:
+        yield
+    finally:
+        fcntl.flock(handle, fcntl.LOCK_UN)
+        handle.close()
+
+
+def prepare(suite: Suite, cells: list[Cell], results: Path) -> list[CellState]:
+    """Write suite.json and each cell.json; the cells' states (finished or not)."""
+    directory = suite_directory(results, suite)
+    write_json(
+        directory / "suite.json",
+        {"suite": dataclasses.asdict(suite), "cells": [c.cell_id for c in cells]},
+    )
+    states = []
+    for cell in cells:
+        cell_dir = directory / cell.cell_id
+        cell_dir.mkdir(parents=True, exist_ok=True)
+        if not (cell_dir / CELL).is_file():
+            write_json(cell_dir / CELL, cell.as_dict())
+        states.append(CellState(cell, cell_dir))
+    return states
+
+
+def run_cells(
+    state: BenchState,
+    executor: Executor,
+    on_change: Callable[[BenchState], None] = lambda s: None,
+) -> BenchState:
+    """Run every unfinished cell of ``state``; KeyboardInterrupt stops all of them."""
+    for cs in state.cells:
+        st = status(cs.directory)
+        if st is Status.FINISHED:
+            state.skipped += 1
+            continue
+        if st is Status.CORRUPT:
+            state.notes.append(f"{cs.directory.name}: record.json is unreadable; running it again")
+        state.queue.append(cs)
+    on_change(state)
+    try:
+        while state.queue or state.running:
+            while state.queue and len(state.running) < executor.slots:
+                cs = state.queue.pop(0)
+                cs.attempts += 1
+                cs.started = time.monotonic()
+                executor.submit(cs.directory)
+                state.running.append(cs)
+            for cell_dir, code in executor.poll():
+                cs = next(c for c in state.running if c.directory == cell_dir)
+                state.running.remove(cs)
+                _finish(state, cs, code)
+            on_change(state)
+            time.sleep(POLL_S)
+    finally:
+        executor.shutdown()
+    return state
+
+
+def _finish(state: BenchState, cs: CellState, code: int) -> None:
+    """File a cell whose process ended: done, queued again, or failed for good."""
+    cs.duration = time.monotonic() - (cs.started or time.monotonic())
+    if code == 0 and status(cs.directory) is Status.FINISHED:
+        (cs.directory / ERROR).unlink(missing_ok=True)
+        state.done.append(cs)
+        return
+    cs.error = _error_tail(cs.directory / LOG)
+    write_json(
+        cs.directory / ERROR,
+        {"cell_id": cs.cell.cell_id, "attempt": cs.attempts, "exit_code": code, "log": cs.error},
+    )
+    (cs.directory / PROGRESS).unlink(missing_ok=True)
+    if cs.attempts < ATTEMPTS:
+        state.notes.append(f"{cs.cell.label}: failed (exit {code}); retrying once")
+        state.queue.append(cs)
+    else:
+        state.failed.append(cs)
+        state.notes.append(f"{cs.cell.label}: failed twice; see {cs.directory / ERROR}")
+
+
+def _error_tail(log: Path, lines: int = 40) -> str:
+    """The end of a cell's log: its traceback, when Python printed one."""
+    try:
+        text = log.read_text(errors="replace")
+    except OSError:
+        return ""
+    return "\n".join(text.splitlines()[-lines:])
+
+
+def progress_of(cs: CellState) -> dict[str, Any]:
+    """What a running cell last reported (episode, steps, best laps), or {}."""
+    try:
+        return read_json(cs.directory / PROGRESS)
+    except (OSError, ValueError):
+        return {}
+
+
+def finished_records(states: list[CellState]) -> list[dict[str, Any]]:
+    """The records of the finished cells among ``states``."""
+    return [read_record(cs.directory) for cs in states if status(cs.directory) is Status.FINISHED]
+
+
+def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (scenario, algorithm, scheme): seeds converged, median episodes to
+    converge (of the converged seeds), mean evaluation laps and |trackPos|."""
+    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in records:
+        s = r["summary"]
+        groups[(s["scenario"], s["algo"], s["termination"])].append(r)
+    rows = []
+    for (scenario, algo, termination), group in sorted(groups.items()):
+        converged = [
+            r["summary"]["converged_episode"]
+            for r in group
+            if r["summary"]["converged_episode"] is not None
+        ]
+        rows.append(
+            {
+                "scenario": scenario,
+                "algo": algo,
+                "termination": termination,
+                "converged": f"{len(converged)}/{len(group)}",
+                "median_episodes": statistics.median(converged) if converged else None,
+                "eval_laps": statistics.fmean(r["eval"]["mean"]["laps"] for r in group),
+                "mean_abs_track_pos": statistics.fmean(
+                    r["eval"]["mean"]["mean_abs_track_pos"] for r in group
+                ),
+            }
+        )
+    return rows
+
+
+def read_suite_cells(results: Path, suite: Suite) -> list[str]:
+    """The cell ids that ``suite.json`` lists (the suite as last run)."""
+    return read_json(suite_directory(results, suite) / "suite.json")["cells"]

@@ -1,0 +1,227 @@
+"""Benchmark suites: YAML files naming the grid of cells and how each is trained.
+
+A suite is data, like the hyperparameter files: ``lkbench/suites/<name>.yml`` for the
+bundled ones, any path for a user's. Keys (every other key is an error naming the
+file and line):
+
+``description``      one line for ``lkbench suites``
+``algorithms``       list of algorithm names (``lkbench train --algo``)
+``terminations``     list of termination schemes
+``scenarios``        list of bundled scenario names or scenario files (relative to the suite)
+``seeds``            list of training seeds (results: held-out seeds, 100 and up)
+``reward``           reward name (default: the env's default)
+``steps``            mapping algorithm -> training budget in env steps (default: its YAML)
+``hyperparameters``  mapping algorithm -> overrides, as ``--hp`` (optional)
+``max_episode_steps`` training and evaluation episode cap (default: the scenario's)
+``learned_laps``     laps in one training episode that count as learned (default: scenario's)
+``eval_episodes``    evaluation episodes per cell (default 3)
+
+The grid is the product algorithms x terminations x scenarios x seeds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from lkbench.scenario import Problem, ScenarioError, resolve
+
+#: Rough training throughput (env steps per second, one process, this 2-core machine)
+#: for estimates only; measured by the quick suite (see the README).
+STEPS_PER_SECOND = {
+    "qlearn": 2500.0,
+    "dqn": 420.0,
+    "dqn-noreplay": 280.0,
+    "ddac": 300.0,
+    "td3": 300.0,
+    "sac": 170.0,
+}
+#: Evaluation steps per second (deterministic actions, no learning) and the fixed
+#: cost of a cell's process (interpreter, torch import, env build).
+EVAL_STEPS_PER_SECOND = 1500.0
+CELL_STARTUP_S = 4.0
+
+
+class SuiteError(ValueError):
+    """A suite file that cannot be used; ``problems`` are FILE:LINE lines."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = problems
+        super().__init__("\n".join(str(p) for p in problems))
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A validated suite (see the module docstring for each field)."""
+
+    name: str
+    algorithms: tuple[str, ...]
+    terminations: tuple[str, ...]
+    scenarios: tuple[str, ...]
+    """Bundled names as given, or absolute paths of scenario files."""
+    seeds: tuple[int, ...]
+    description: str = ""
+    reward: str | None = None
+    steps: dict[str, int] = field(default_factory=dict)
+    hyperparameters: dict[str, dict[str, Any]] = field(default_factory=dict)
+    max_episode_steps: int | None = None
+    learned_laps: int | None = None
+    eval_episodes: int = 3
+    source: str = ""
+
+    @property
+    def size(self) -> int:
+        return len(self.algorithms) * len(self.terminations) * len(self.scenarios) * len(self.seeds)
+
+
+_LIST_KEYS = ("algorithms", "terminations", "scenarios", "seeds")
+_KNOWN = {f.name for f in dataclasses.fields(Suite)} - {"name", "source"}
+
+
+def suites_dir() -> Path:
+    return Path(str(resources.files("lkbench.suites")))
+
+
+def bundled_suites() -> list[str]:
+    return sorted(p.stem for p in suites_dir().glob("*.yml"))
+
+
+def suite_path(name_or_path: str | Path) -> Path:
+    """A bundled suite's name, or a suite file, -> its path (SuiteError if neither)."""
+    path = Path(name_or_path)
+    if path.suffix in (".yml", ".yaml") or path.exists():
+        if not path.is_file():
+            raise SuiteError([Problem(str(path), 0, "no such suite file")])
+        return path
+    bundled = suites_dir() / f"{name_or_path}.yml"
+    if bundled.is_file():
+        return bundled
+    raise SuiteError(
+        [
+            Problem(
+                str(name_or_path),
+                0,
+                f"not a suite file nor a bundled suite ({', '.join(bundled_suites())})",
+            )
+        ]
+    )
+
+
+def load_suite(name_or_path: str | Path) -> Suite:
+    """Read and validate a suite; every problem is reported at once (SuiteError)."""
+    path = suite_path(name_or_path)
+    file = str(path)
+    try:
+        node = yaml.compose(path.read_text())
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        line = mark.line + 1 if mark else 0
+        raise SuiteError([Problem(file, line, f"not valid YAML: {err}")]) from None
+    if not isinstance(data, dict):
+        raise SuiteError([Problem(file, 1, "a suite is a mapping of keys (see lkbench suites)")])
+    lines = {k.value: k.start_mark.line + 1 for k, _ in node.value} if node else {}
+    problems: list[Problem] = []
+
+    def report(key: str, message: str) -> None:
+        problems.append(Problem(file, lines.get(key.split(".")[0], 0), message))
+
+    for key in sorted(set(data) - _KNOWN):
+        report(key, f"unknown key {key!r}; known: {', '.join(sorted(_KNOWN))}")
+    for key in _LIST_KEYS:
+        if key not in data:
+            problems.append(Problem(file, 0, f"missing key {key!r}"))
+    if problems:
+        raise SuiteError(problems)
+    values = {k: v for k, v in data.items() if k in _KNOWN}
+    _check_values(values, path.parent, report)
+    if problems:
+        raise SuiteError(problems)
+    return Suite(
+        name=path.stem,
+        algorithms=tuple(values["algorithms"]),
+        terminations=tuple(values["terminations"]),
+        scenarios=tuple(_scenario_ref(s, path.parent) for s in values["scenarios"]),
+        seeds=tuple(values["seeds"]),
+        description=str(values.get("description") or ""),
+        reward=values.get("reward"),
+        steps=dict(values.get("steps") or {}),
+        hyperparameters={k: dict(v) for k, v in (values.get("hyperparameters") or {}).items()},
+        max_episode_steps=values.get("max_episode_steps"),
+        learned_laps=values.get("learned_laps"),
+        eval_episodes=values.get("eval_episodes", 3),
+        source=file,
+    )
+
+
+def _scenario_ref(name: str, base: Path) -> str:
+    """A bundled name stays a name; a file is made absolute (relative to the suite)."""
+    if name.endswith(".xml"):
+        return str((base / name).resolve())
+    return name
+
+
+def _is_positive_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value > 0
+
+
+def _check_values(values: dict[str, Any], base: Path, report) -> None:
+    """Check every value's type and name; ``report(key, message)`` for each problem."""
+    from lkbench.agents.registry import ALGORITHMS
+    from lkbench.rewards import REWARDS
+    from lkbench.termination import TERMINATIONS
+
+    names = {"algorithms": ALGORITHMS, "terminations": TERMINATIONS}
+    for key in _LIST_KEYS:
+        items = values[key]
+        if not isinstance(items, list) or not items:
+            report(key, f"{key!r} must be a non-empty list")
+            continue
+        if len(set(map(repr, items))) != len(items):
+            report(key, f"{key!r} lists an entry twice")
+        for item in items:
+            if key == "seeds":
+                if not isinstance(item, int) or isinstance(item, bool) or item < 0:
+                    report(key, f"seeds must be non-negative integers, got {item!r}")
+            elif not isinstance(item, str):
+                report(key, f"{key!r} entries must be names, got {item!r}")
+            elif key in names and item not in names[key]:
+                report(key, f"unknown {key[:-1]} {item!r}; choose from {', '.join(names[key])}")
+            elif key == "scenarios":
+                try:
+                    resolve(_scenario_ref(item, base))
+                except ScenarioError as err:
+                    report(key, f"scenario {item!r}: {err.problems[0].message}")
+    reward = values.get("reward")
+    if reward is not None and reward not in REWARDS:
+        report("reward", f"unknown reward {reward!r}; choose from {', '.join(REWARDS)}")
+    algos = set(values["algorithms"]) if isinstance(values["algorithms"], list) else set()
+    for key in ("steps", "hyperparameters"):
+        table = values.get(key) or {}
+        if not isinstance(table, dict):
+            report(key, f"{key!r} must map algorithm names to values")
+            continue
+        for algo, value in table.items():
+            if algo not in algos:
+                report(key, f"{key}.{algo}: {algo!r} is not one of the suite's algorithms")
+            elif key == "steps" and not _is_positive_int(value):
+                report(key, f"steps.{algo} must be a positive integer, got {value!r}")
+            elif key == "hyperparameters" and not isinstance(value, dict):
+                report(key, f"hyperparameters.{algo} must map names to values")
+    for key in ("max_episode_steps", "learned_laps", "eval_episodes"):
+        value = values.get(key)
+        if value is not None and not _is_positive_int(value):
+            report(key, f"{key} must be a positive integer, got {value!r}")
+    if isinstance(values.get("description"), dict | list):
+        report("description", "description must be text")
+
+
+def estimate_cell_seconds(algo: str, steps: int, eval_episodes: int, episode_steps: int) -> float:
+    """A rough wall time of one cell on this kind of machine (for ETAs and --dry-run)."""
+    train = steps / STEPS_PER_SECOND.get(algo, 250.0)
+    return CELL_STARTUP_S + train + eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
