@@ -4,7 +4,7 @@ PYTHON ?= python
 .PHONY: install test lint format bench drive
 
 install:            ## install lkbench and its test tools (editable)
-	$(PYTHON) -m pip install -e ".[test]"
+	$(PYTHON) -m pip install -e ".[test,ray]"
 
 test:               ## the test suite (what CI runs)
 	$(PYTHON) -m pytest
