@@ -54,6 +54,48 @@ def user_errors() -> Iterator[None]:
         raise typer.Exit(INPUT_ERROR) from None
 
 
+def _version(value: bool) -> None:
+    if value:
+        from lkbench import __version__
+        from lkbench.scr import SENSOR_CONVENTION
+
+        console.print(f"lkbench {__version__} (sensor convention {SENSOR_CONVENTION})")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """lkbench: a lane-keeping benchmark for deep RL on highway-env and SUMO tracks, seen
+    through TORCS's SCR sensors."""
+
+
+@app.command("algos")
+def list_algorithms(
+    scenario: Annotated[
+        str, typer.Option(help="Show the defaults that apply on this scenario.")
+    ] = "racetrack",
+) -> None:
+    """List the algorithms and their default hyperparameters (YAML, for a scenario)."""
+    import dataclasses
+
+    from lkbench.agents.base import load_hyperparameters
+    from lkbench.agents.registry import ALGORITHMS
+    from lkbench.scenario import load
+
+    with user_errors():
+        name = load(scenario).name
+    for algo in ALGORITHMS.values():
+        params = load_hyperparameters(algo.name, name, {}, algo.params)
+        console.print(f"[bold]{algo.name}[/bold]: {algo.description}")
+        for key, value in dataclasses.asdict(params).items():
+            console.print(f"    {key} = {value}", soft_wrap=True)
+
+
 scenario_app = typer.Typer(
     help="Scenario files: validate, summarise, render.", no_args_is_help=True
 )
@@ -258,14 +300,34 @@ def train(
         int | None, typer.Option(min=1, help="Episode step limit (default: scenario's).")
     ] = None,
     tensorboard: Annotated[str | None, typer.Option(help="TensorBoard log directory.")] = None,
+    force: Annotated[
+        bool, typer.Option(help="Delete an existing run directory at --out first.")
+    ] = False,
 ) -> None:
-    """Train one agent; write config.json, episodes.csv, the model and summary.json."""
+    """Train one agent; write config.json, episodes.csv, the model and summary.json.
+
+    An existing non-empty --out is refused (a run directory never mixes two runs)
+    unless --force deletes it first."""
+    import shutil
     from pathlib import Path
 
     from lkbench.agents.base import TrainingDiverged, parse_overrides
     from lkbench.train import TrainConfig
     from lkbench.train import train as train_cell
 
+    target = Path(out)
+    if target.exists() and (not target.is_dir() or any(target.iterdir())):
+        if not force:
+            print(
+                f"{target}: exists and is not an empty directory; choose another --out, "
+                "or --force to delete it first",
+                file=sys.stderr,
+            )
+            raise typer.Exit(INPUT_ERROR)
+        if target.is_dir():
+            shutil.rmtree(target)
+        else:
+            target.unlink()
     with user_errors():
         config = TrainConfig(
             algo=algo,
@@ -284,7 +346,19 @@ def train(
         with _training_progress() as progress:
             task = progress.add_task(f"{algo} on {scenario}", total=steps, episodes=0, laps=0)
 
+            logged = [0]
+
             def show(step: int, conv) -> None:
+                if not errors.is_terminal and conv.episodes > logged[0]:
+                    logged[0] = conv.episodes  # a log file: one line per episode
+                    row = conv.last
+                    print(
+                        f"episode {row['episode']}: {row['steps']} steps, laps {row['laps']}, "
+                        f"return {row['return']:.1f}, {row['cause']}; step {step:,} of "
+                        f"{conv.total_steps:,}, best laps {conv.best_laps}",
+                        file=sys.stderr,
+                        flush=True,
+                    )
                 if step % 50 == 0:
                     progress.update(
                         task,
@@ -493,6 +567,53 @@ def _print_grid(cells, directory, workers: int) -> None:
         table.add_row(cell.label, f"{cell.steps:,}", _duration(cell.estimate_seconds()), st.value)
     console.print(table)
     console.print(f"estimated time left on {workers} workers: {_duration(todo / workers)}")
+
+
+@app.command()
+def leaderboard(
+    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
+    out: Annotated[str, typer.Option(help="Where to write the leaderboards.")] = "leaderboards",
+) -> None:
+    """Aggregate every suite's finished cells into <suite>.csv, <suite>.md, figures and
+    index.html (the only writer of these files; cell records are only read)."""
+    from pathlib import Path
+
+    from lkbench.publish import suite_directories, write_leaderboards
+
+    root = Path(results)
+    if not suite_directories(root):
+        print(f"{root}: no suite results here (run lkbench bench first)", file=sys.stderr)
+        raise typer.Exit(INPUT_ERROR)
+    with user_errors():
+        written = write_leaderboards(root, Path(out))
+    for path in written:
+        console.print(f"wrote {path}", soft_wrap=True)
+
+
+@app.command()
+def claims(
+    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
+    suite: Annotated[str | None, typer.Option(help="Only this suite.")] = None,
+) -> None:
+    """The paper's claims with their measured comparisons and computed verdicts."""
+    from pathlib import Path
+
+    from lkbench.claims import evaluate_claims
+    from lkbench.leaderboard import load_suite_results
+    from lkbench.publish import suite_directories
+
+    directories = [d for d in suite_directories(Path(results)) if suite is None or d.name == suite]
+    if not directories:
+        print(f"{results}: no results of {suite or 'any suite'} here", file=sys.stderr)
+        raise typer.Exit(INPUT_ERROR)
+    for directory in directories:
+        runs = load_suite_results(directory).runs
+        table = Table(title=f"{directory.name}: the paper's claims ({len(runs)} cells)")
+        for column in ("claim", "statement", "measured", "verdict"):
+            table.add_column(column)
+        for c in evaluate_claims(runs):
+            table.add_row(c.claim, c.statement, c.measured, c.verdict)
+        console.print(table)
 
 
 def _training_progress() -> Progress:

@@ -40,10 +40,28 @@ def centering(state: SCRState, action: np.ndarray) -> float:
     return progress(state, action) - 0.1 * state.trackPos * state.trackPos
 
 
+#: Penalty (per step) of the ``penalised`` reward for each wrong state: off the track,
+#: stuck. About one step of good driving at 100 km/h.
+WRONG_STATE_PENALTY = 1.0
+#: speedX (km/h) below which the ``penalised`` reward counts the car as stuck (the
+#: stuck scheme's threshold).
+STUCK_KMH = 5.0
+
+
+def penalised(state: SCRState, action: np.ndarray) -> float:
+    """The paper's reward in words: good driving earns (progress); wrong states cost
+    whatever the termination scheme: -1 a step off the track (|trackPos| > 1) and -1 a
+    step stuck (speedX < 5 km/h). Standing still on the grass, progress's zero-reward
+    local optimum, costs 2 a step here."""
+    penalty = WRONG_STATE_PENALTY * ((abs(state.trackPos) > 1.0) + (state.speedX < STUCK_KMH))
+    return progress(state, action) - penalty
+
+
 REWARDS: dict[str, RewardFn] = {
     "progress": progress,
     "forward": forward,
     "centering": centering,
+    "penalised": penalised,
 }
 DEFAULT_REWARD = "progress"
 

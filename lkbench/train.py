@@ -154,6 +154,7 @@ def train(
     env = make_env(config)
     params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
     total = config.steps or params.total_steps
+    params = dataclasses.replace(params, total_steps=total)  # the record says the budget used
     out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").unlink(missing_ok=True)

@@ -216,3 +216,20 @@ def test_dqn_observation_must_be_features_or_tiles(tmp_path):
     bad = TrainConfig(**{**config.__dict__, "hp": {**config.hp, "observation": "pixels"}})
     with pytest.raises(ValueError, match="observation must be features or tiles"):
         train(bad)
+
+
+def test_train_refuses_an_existing_run_directory_unless_forced(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "eval.json").write_text("{}")  # an earlier run's evaluation
+    args = ("train", "--algo", "qlearn", "--scenario", "racetrack", "--out", str(run),
+            "--steps", "50", "--max-episode-steps", "50")  # fmt: skip
+    refused = run_cli(*args)
+    assert refused.returncode == 2 and "--force" in refused.stderr
+    assert "Traceback" not in refused.stderr
+    assert [p.name for p in run.iterdir()] == ["eval.json"]  # left as it was
+    forced = run_cli(*args, "--force")
+    assert forced.returncode == 0, forced.stderr
+    assert not (run / "eval.json").exists() and (run / "summary.json").is_file()
+    config = json.loads((run / "config.json").read_text())
+    assert config["steps"] == 50 and config["hyperparameters"]["total_steps"] == 50

@@ -35,7 +35,10 @@ def test_bundled_suites_load_and_expand(name):
     cells = expand(suite)
     assert len(cells) == suite.size
     assert len({c.cell_id for c in cells}) == len(cells)
-    assert all(seed >= 100 for seed in suite.seeds)  # reported suites: held-out seeds
+    if name.startswith("tune-"):  # tuning suites: tuning seeds only
+        assert all(seed < 5 for seed in suite.seeds)
+    else:  # reported suites: held-out seeds
+        assert all(seed >= 100 for seed in suite.seeds)
 
 
 def test_bundled_suites_are_the_four_the_readme_names():

@@ -6,6 +6,7 @@ import dataclasses
 import os
 import shutil
 import signal
+import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -146,3 +147,13 @@ def test_gui_runs_sumo_gui_through_traci():
     )
     assert proc.returncode == 0, proc.stderr
     assert "after 30 steps" in proc.stdout
+
+
+def test_gui_without_a_display_fails_at_once_with_one_line(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    start = time.monotonic()
+    proc = run_cli("drive", "sumo-oval", "--gui", "--steps", "30", timeout=60)
+    assert time.monotonic() - start < 20  # it used to retry for a minute
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "xvfb-run" in proc.stderr

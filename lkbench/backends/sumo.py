@@ -24,6 +24,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import math
+import os
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,11 @@ class SumoBackend:
     """A scenario on a SUMO network with SUMO opponents."""
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
+        if gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            raise ValueError(
+                "sumo-gui needs a display and there is none (DISPLAY is not set); "
+                "run without --gui, or under a virtual display: xvfb-run -a lkbench ..."
+            )
         self.scenario = scenario
         self.network = build_network(scenario)
         road = track_from_network(self.network, scenario.source)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 import json
 from dataclasses import dataclass, field
 from enum import Enum
@@ -70,7 +71,7 @@ class Cell:
 
     @property
     def label(self) -> str:
-        return f"{self.algo} {self.scenario_name} {self.termination} seed {self.seed}"
+        return f"{self.algo} {self.scenario_name} {self.termination} {self.reward} seed {self.seed}"
 
     def estimate_seconds(self) -> float:
         return estimate_cell_seconds(
@@ -82,7 +83,7 @@ class Cell:
 
 
 def expand(suite: Suite) -> list[Cell]:
-    """The suite's grid, in a stable order (scenario, algorithm, scheme, seed)."""
+    """The suite's grid, in a stable order (scenario, reward, algorithm, scheme, seed)."""
     from lkbench.agents.base import load_hyperparameters
     from lkbench.agents.registry import algorithm
     from lkbench.rewards import DEFAULT_REWARD
@@ -91,31 +92,30 @@ def expand(suite: Suite) -> list[Cell]:
     for scenario in suite.scenarios:
         sc = load_scenario(scenario)
         scenario_sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
-        for algo in suite.algorithms:
+        for reward, algo in itertools.product(suite.rewards or (DEFAULT_REWARD,), suite.algorithms):
             hp = suite.hyperparameters.get(algo, {})
             params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
-            for termination in suite.terminations:
-                for seed in suite.seeds:
-                    config = {
-                        "algo": algo,
-                        "scenario": scenario,
-                        "termination": termination,
-                        "seed": seed,
-                        "steps": suite.steps.get(algo, params.total_steps),
-                        "reward": suite.reward or DEFAULT_REWARD,
-                        "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
-                        "learned_laps": suite.learned_laps or sc.episode.learned_laps,
-                        "eval_episodes": suite.eval_episodes,
-                        "hp": hp,
-                    }
-                    identity = config | {
-                        "scenario": sc.name,
-                        "scenario_sha256": scenario_sha,
-                        "hyperparameters": dataclasses.asdict(params),
-                        "lkbench": __version__,
-                        "sensor_convention": SENSOR_CONVENTION,
-                    }
-                    cells.append(Cell(suite=suite.name, identity=identity, **config))
+            for termination, seed in itertools.product(suite.terminations, suite.seeds):
+                config = {
+                    "algo": algo,
+                    "scenario": scenario,
+                    "termination": termination,
+                    "seed": seed,
+                    "steps": suite.steps.get(algo, params.total_steps),
+                    "reward": reward,
+                    "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
+                    "learned_laps": suite.learned_laps or sc.episode.learned_laps,
+                    "eval_episodes": suite.eval_episodes,
+                    "hp": hp,
+                }
+                identity = config | {
+                    "scenario": sc.name,
+                    "scenario_sha256": scenario_sha,
+                    "hyperparameters": dataclasses.asdict(params),
+                    "lkbench": __version__,
+                    "sensor_convention": SENSOR_CONVENTION,
+                }
+                cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
 
 

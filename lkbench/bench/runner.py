@@ -143,16 +143,16 @@ def run_cells(
     on_change(state)
     try:
         while state.queue or state.running:
+            for cell_dir, code in executor.poll():
+                cs = next(c for c in state.running if c.directory == cell_dir)
+                state.running.remove(cs)
+                _finish(state, cs, code)
             while state.queue and len(state.running) < executor.slots:
                 cs = state.queue.pop(0)
                 cs.attempts += 1
                 cs.started = time.monotonic()
                 executor.submit(cs.directory)
                 state.running.append(cs)
-            for cell_dir, code in executor.poll():
-                cs = next(c for c in state.running if c.directory == cell_dir)
-                state.running.remove(cs)
-                _finish(state, cs, code)
             on_change(state)
             time.sleep(POLL_S)
     finally:
@@ -231,8 +231,3 @@ def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
             }
         )
     return rows
-
-
-def read_suite_cells(results: Path, suite: Suite) -> list[str]:
-    """The cell ids that ``suite.json`` lists (the suite as last run)."""
-    return read_json(suite_directory(results, suite) / "suite.json")["cells"]

@@ -9,14 +9,15 @@ file and line):
 ``terminations``     list of termination schemes
 ``scenarios``        list of bundled scenario names or scenario files (relative to the suite)
 ``seeds``            list of training seeds (results: held-out seeds, 100 and up)
-``reward``           reward name (default: the env's default)
+``reward``           reward name, or a list of them (a grid dimension, for reward
+                     sweeps); default: the env's default
 ``steps``            mapping algorithm -> training budget in env steps (default: its YAML)
 ``hyperparameters``  mapping algorithm -> overrides, as ``--hp`` (optional)
 ``max_episode_steps`` training and evaluation episode cap (default: the scenario's)
 ``learned_laps``     laps in one training episode that count as learned (default: scenario's)
 ``eval_episodes``    evaluation episodes per cell (default 3)
 
-The grid is the product algorithms x terminations x scenarios x seeds.
+The grid is the product algorithms x terminations x scenarios x seeds (x rewards).
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ class Suite:
     """Bundled names as given, or absolute paths of scenario files."""
     seeds: tuple[int, ...]
     description: str = ""
-    reward: str | None = None
+    rewards: tuple[str, ...] = ()
+    """Empty: the env's default reward."""
     steps: dict[str, int] = field(default_factory=dict)
     hyperparameters: dict[str, dict[str, Any]] = field(default_factory=dict)
     max_episode_steps: int | None = None
@@ -76,11 +78,12 @@ class Suite:
 
     @property
     def size(self) -> int:
-        return len(self.algorithms) * len(self.terminations) * len(self.scenarios) * len(self.seeds)
+        grid = len(self.algorithms) * len(self.terminations) * len(self.scenarios)
+        return grid * len(self.seeds) * max(1, len(self.rewards))
 
 
 _LIST_KEYS = ("algorithms", "terminations", "scenarios", "seeds")
-_KNOWN = {f.name for f in dataclasses.fields(Suite)} - {"name", "source"}
+_KNOWN = ({f.name for f in dataclasses.fields(Suite)} - {"name", "source", "rewards"}) | {"reward"}
 
 
 def suites_dir() -> Path:
@@ -149,7 +152,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
         scenarios=tuple(_scenario_ref(s, path.parent) for s in values["scenarios"]),
         seeds=tuple(values["seeds"]),
         description=str(values.get("description") or ""),
-        reward=values.get("reward"),
+        rewards=_as_tuple(values.get("reward")),
         steps=dict(values.get("steps") or {}),
         hyperparameters={k: dict(v) for k, v in (values.get("hyperparameters") or {}).items()},
         max_episode_steps=values.get("max_episode_steps"),
@@ -157,6 +160,12 @@ def load_suite(name_or_path: str | Path) -> Suite:
         eval_episodes=values.get("eval_episodes", 3),
         source=file,
     )
+
+
+def _as_tuple(value: str | list[str] | None) -> tuple[str, ...]:
+    if value is None:
+        return ()
+    return (value,) if isinstance(value, str) else tuple(value)
 
 
 def _scenario_ref(name: str, base: Path) -> str:
@@ -197,9 +206,14 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                     resolve(_scenario_ref(item, base))
                 except ScenarioError as err:
                     report(key, f"scenario {item!r}: {err.problems[0].message}")
-    reward = values.get("reward")
-    if reward is not None and reward not in REWARDS:
-        report("reward", f"unknown reward {reward!r}; choose from {', '.join(REWARDS)}")
+    rewards = values.get("reward")
+    if isinstance(rewards, str):
+        rewards = [rewards]
+    if rewards is not None and (not isinstance(rewards, list) or not rewards):
+        report("reward", "reward must be a reward's name or a non-empty list of them")
+    for reward in rewards or []:
+        if reward not in REWARDS:
+            report("reward", f"unknown reward {reward!r}; choose from {', '.join(REWARDS)}")
     algos = set(values["algorithms"]) if isinstance(values["algorithms"], list) else set()
     for key in ("steps", "hyperparameters"):
         table = values.get(key) or {}

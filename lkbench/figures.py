@@ -1,0 +1,209 @@
+"""The leaderboard's figures (matplotlib, Agg), the paper's redrawn:
+
+- ``paths.png`` (its Fig. 2): the path through the tightest curve of a tiled agent
+  and of DDAC in evaluation, coloured by the steering command;
+- ``convergence.png`` (its Fig. 3): episodes to converge per termination scheme, IQM
+  with 95% intervals, hatched where some seeds never converged (censored);
+- ``learning.png``: laps per training episode, IQM over seeds with a 95% band, per
+  scenario and algorithm (scheme ``none``).
+
+Which runs are drawn is a rule, not a choice: for the paths, the lowest seed under
+scheme ``none`` whose evaluation completed a lap (tiled: the first of dqn, dqn-noreplay,
+qlearn that has one).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lkbench.leaderboard import Run
+from lkbench.records import write_atomic
+from lkbench.stats import stratified_bootstrap_ci
+
+SCHEMES = ("none", "stuck", "out-of-track", "out-of-track+stuck")
+#: Arc length (m) shown either side of the tightest curve's apex in paths.png.
+PATH_WINDOW_M = 70.0
+#: Bootstrap resamples per point of the learning curves' bands.
+CURVE_REPS = 1000
+#: PNG metadata left out, so that the same data give the same bytes.
+PNG_METADATA = {"Software": None}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(plt, fig, out: Path) -> Path:
+    """PNG bytes without metadata that varies, written atomically."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", metadata=PNG_METADATA)
+    plt.close(fig)
+    write_atomic(out, buffer.getvalue())
+    return out
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _path_run(runs: list[Run], algos: tuple[str, ...], scenario: str) -> Run | None:
+    for algo in algos:
+        candidates = [
+            r
+            for r in runs
+            if r.algo == algo
+            and r.scenario == scenario
+            and r.termination == "none"
+            and (r.evaluation["laps"] or 0) >= 1
+        ]
+        if candidates:
+            return min(candidates, key=lambda r: (r.seed, r.reward))
+    return None
+
+
+def paths_figure(runs: list[Run], out: Path) -> Path | None:
+    """Fig. 2: tiled agent and DDAC through the tightest curve, coloured by steer."""
+    scenarios = sorted({r.scenario for r in runs})
+    pairs = [
+        (s, _path_run(runs, ("dqn", "dqn-noreplay", "qlearn"), s), _path_run(runs, ("ddac",), s))
+        for s in scenarios
+    ]
+    pairs = [p for p in pairs if p[1] and p[2]]
+    if not pairs:
+        return None
+    scenario, tiled, ddac = pairs[0]
+    from lkbench.env import LaneKeepingEnv
+
+    env = LaneKeepingEnv(_scenario_of(tiled))
+    track = env.track
+    env.close()
+    apex = float(track.s[int(np.argmax(np.abs(track.curvature)))])
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.5), dpi=100, sharex=True, sharey=True)
+    norm = plt.Normalize(-1.0, 1.0)
+    for ax, run, title in ((axes[0], tiled, "tiled"), (axes[1], ddac, "DDAC")):
+        for edge in (track.left_edge, track.right_edge):
+            ax.plot(edge[:, 0], edge[:, 1], color="0.35", lw=1.2)
+        rows = _read_csv(run.directory / "eval" / "trajectory.csv")
+        s = np.array([float(r["s"]) for r in rows])
+        near = np.abs((s - apex + track.length / 2) % track.length - track.length / 2)
+        keep = near < PATH_WINDOW_M
+        x = np.array([float(r["x"]) for r in rows])[keep]
+        y = np.array([float(r["y"]) for r in rows])[keep]
+        steer = np.array([float(r["steer"]) for r in rows])[keep]
+        points = ax.scatter(x, y, c=steer, cmap="coolwarm", norm=norm, s=14, zorder=3)
+        ax.set_title(f"{title}: {run.algo}, seed {run.seed}, {run.reward}")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+    if len(x):
+        axes[0].set_xlim(x.min() - 25, x.max() + 25)
+        axes[0].set_ylim(y.min() - 25, y.max() + 25)
+    axes[0].set_ylabel("y (m)")
+    fig.colorbar(points, ax=axes, label="steer (-1 full right, +1 full left)", shrink=0.8)
+    fig.suptitle(f"{scenario}: evaluation path through the tightest curve (scheme none)")
+    return _save(plt, fig, out)
+
+
+def _scenario_of(run: Run) -> str:
+    from lkbench.records import read_json
+
+    return read_json(run.directory / "cell.json")["scenario"]
+
+
+def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
+    """Fig. 3: episodes to converge per scheme and algorithm, IQM with 95% CI."""
+    rows = [r for r in rows if r["seeds"]]
+    if not rows:
+        return None
+    scenarios = sorted({(r["scenario"], r["reward"]) for r in rows})
+    algos = sorted({r["algorithm"] for r in rows})
+    plt = _pyplot()
+    fig, axes = plt.subplots(
+        len(scenarios), 1, figsize=(11, 4.2 * len(scenarios)), dpi=100, squeeze=False
+    )
+    schemes = [s for s in SCHEMES if any(r["termination"] == s for r in rows)]
+    width = 0.8 / len(schemes)
+    colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.9, len(schemes)))
+    for ax, (scenario, reward) in zip(axes[:, 0], scenarios, strict=True):
+        for k, scheme in enumerate(schemes):
+            for i, algo in enumerate(algos):
+                row = next(
+                    (
+                        r
+                        for r in rows
+                        if (r["scenario"], r["reward"], r["algorithm"], r["termination"])
+                        == (scenario, reward, algo, scheme)
+                    ),
+                    None,
+                )
+                if row is None:
+                    continue
+                x = i + (k - (len(schemes) - 1) / 2) * width
+                err = [[row["episodes_iqm"] - row["episodes_ci_low"]],
+                       [row["episodes_ci_high"] - row["episodes_iqm"]]]  # fmt: skip
+                ax.bar(
+                    x, row["episodes_iqm"], width, color=colors[k], yerr=err, capsize=3,
+                    hatch="//" if row["censored"] else None, edgecolor="black", lw=0.5,
+                    label=scheme if i == 0 else None,
+                )  # fmt: skip
+        ax.set_xticks(range(len(algos)), algos)
+        ax.set_ylabel("episodes to converge (IQM, 95% CI)")
+        ax.set_title(f"{scenario}, reward {reward}  (hatched: some seeds censored at budget)")
+        ax.legend(title="termination", fontsize=8)
+    fig.tight_layout()
+    return _save(plt, fig, out)
+
+
+def learning_figure(runs: list[Run], out: Path) -> Path | None:
+    """Laps per training episode, IQM over seeds with a 95% band (scheme none)."""
+    curves: dict[tuple[str, str], dict[str, list[np.ndarray]]] = defaultdict(
+        lambda: defaultdict(list)
+    )
+    for run in runs:
+        if run.termination != "none":
+            continue
+        rows = _read_csv(run.directory / "run" / "episodes.csv")
+        curves[(run.scenario, run.reward)][run.algo].append(
+            np.array([float(r["laps"]) for r in rows])
+        )
+    if not curves:
+        return None
+    plt = _pyplot()
+    panels = sorted(curves)
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(10, 3.8 * len(panels)), dpi=100, squeeze=False
+    )
+    for ax, panel in zip(axes[:, 0], panels, strict=True):
+        for algo, seeds in sorted(curves[panel].items()):
+            length = sorted(len(c) for c in seeds)[len(seeds) // 2]  # the median run's
+            xs, mid, low, high = [], [], [], []
+            for k in range(length):  # while at least half of the seeds ran episode k
+                values = [c[k] for c in seeds if len(c) > k]
+                if 2 * len(values) < len(seeds):
+                    break
+                point, lo, hi = stratified_bootstrap_ci([values], reps=CURVE_REPS)
+                xs.append(k + 1)
+                mid.append(point)
+                low.append(lo)
+                high.append(hi)
+            if xs:
+                (line,) = ax.plot(xs, mid, label=f"{algo} ({len(seeds)} seeds)")
+                ax.fill_between(xs, low, high, color=line.get_color(), alpha=0.2)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel("laps in the episode (IQM)")
+        ax.set_title(f"{panel[0]}, reward {panel[1]}, scheme none")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(plt, fig, out)

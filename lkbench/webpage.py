@@ -1,0 +1,140 @@
+"""``leaderboards/index.html``: one self-contained page (no network: inline CSS and
+script, figures embedded as data URIs) with every suite's table, claims and figures.
+Columns sort on a click (numbers as numbers); censored rows are marked."""
+
+from __future__ import annotations
+
+import base64
+import html
+from pathlib import Path
+from typing import Any
+
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2rem; color: #222; max-width: 1400px; }
+h1 { font-size: 1.6rem; } h2 { margin-top: 2.5rem; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; font-size: 0.85rem; margin: 1rem 0; }
+th, td { border: 1px solid #ddd; padding: 0.3rem 0.5rem; text-align: left; }
+th { background: #f2f2f2; cursor: pointer; user-select: none; white-space: nowrap; }
+th.sorted-asc::after { content: " \\25B2"; } th.sorted-desc::after { content: " \\25BC"; }
+tr.censored td.episodes { background: #fff3cd; }
+tr.reference td { color: #555; font-style: italic; }
+td.supported { color: #1a7f37; font-weight: bold; }
+td.contradicted { color: #cf222e; font-weight: bold; }
+td.inconclusive { color: #9a6700; font-weight: bold; }
+img { max-width: 100%; border: 1px solid #eee; margin: 0.5rem 0; }
+.note { color: #555; font-size: 0.85rem; }
+"""
+
+SCRIPT = """
+function sortTable(th) {
+  const table = th.closest('table');
+  const index = Array.from(th.parentNode.children).indexOf(th);
+  const asc = !th.classList.contains('sorted-asc');
+  table.querySelectorAll('th').forEach(h => h.classList.remove('sorted-asc', 'sorted-desc'));
+  th.classList.add(asc ? 'sorted-asc' : 'sorted-desc');
+  const body = table.tBodies[0];
+  const key = row => {
+    const text = row.children[index].textContent.trim();
+    const number = parseFloat(text.replace(/,/g, ''));
+    return isNaN(number) ? text : number;
+  };
+  const rows = Array.from(body.rows);
+  rows.sort((a, b) => {
+    const x = key(a), y = key(b);
+    if (typeof x === typeof y) { return (x < y ? -1 : x > y ? 1 : 0) * (asc ? 1 : -1); }
+    return typeof x === 'number' ? -1 : 1;
+  });
+  rows.forEach(r => body.appendChild(r));
+}
+document.querySelectorAll('th').forEach(th => th.addEventListener('click', () => sortTable(th)));
+"""
+
+TABLE_COLUMNS = (
+    ("scenario", "scenario"), ("backend", "backend"), ("algorithm", "algorithm"),
+    ("termination", "termination"), ("reward", "reward"), ("seeds", "seeds"),
+    ("converged", "converged"), ("censored", "censored"), ("episodes_iqm", "episodes (IQM)"),
+    ("episodes_ci_low", "CI low"), ("episodes_ci_high", "CI high"),
+    ("steps_iqm", "steps (IQM)"), ("wall_time_s", "wall time (s)"), ("eval_laps", "eval laps"),
+    ("eval_lap_time_s", "lap time (s)"), ("eval_mean_abs_track_pos", "mean |trackPos|"),
+    ("eval_off_track_share", "off track"), ("eval_collisions_per_km", "collisions/km"),
+    ("eval_steer_rate_straight", "steer rate straight"),
+    ("eval_steer_rate_curve", "steer rate curve"),
+)  # fmt: skip
+
+
+def _value(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:,.3f}"
+    return html.escape(str(value))
+
+
+def results_table(rows: list[dict[str, Any]]) -> str:
+    head = "".join(f"<th>{html.escape(label)}</th>" for _, label in TABLE_COLUMNS)
+    body = []
+    for row in rows:
+        classes = []
+        if row.get("censored"):
+            classes.append("censored")
+        if row.get("seeds") is None:
+            classes.append("reference")
+        cells = "".join(
+            f'<td class="{"episodes" if key.startswith("episodes") else ""}">'
+            f"{_value(row[key])}</td>"
+            for key, _ in TABLE_COLUMNS
+        )
+        body.append(f'<tr class="{" ".join(classes)}">{cells}</tr>')
+    return (
+        f'<table class="results"><thead><tr>{head}</tr></thead>'
+        f"<tbody>{''.join(body)}</tbody></table>"
+    )
+
+
+def claims_table(claims: list[Any]) -> str:
+    rows = "".join(
+        f"<tr><td>{html.escape(c.claim)}</td><td>{html.escape(c.statement)}</td>"
+        f"<td>{html.escape(c.measured)}</td>"
+        f'<td class="{c.verdict}">{c.verdict}</td></tr>'
+        for c in claims
+    )
+    return (
+        '<table class="claims"><thead><tr><th>claim</th><th>statement</th><th>measured</th>'
+        f"<th>verdict</th></tr></thead><tbody>{rows}</tbody></table>"
+    )
+
+
+def image(path: Path, alt: str) -> str:
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+
+
+def page(sections: list[dict[str, Any]]) -> str:
+    """The whole page; each section: name, description, provenance, rows, claims, figures."""
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>lkbench leaderboards</title>",
+        f"<style>{STYLE}</style></head><body>",
+        "<h1>lkbench leaderboards</h1>",
+        '<p class="note">Generated by <code>lkbench leaderboard</code> from the cell records. '
+        "Click a column to sort. Highlighted episode cells: some seeds never converged and "
+        "count at their budget (censored), so the IQM is a lower bound.</p>",
+    ]
+    for s in sections:
+        parts.append(f'<h2 id="{html.escape(s["name"])}">{html.escape(s["name"])}</h2>')
+        parts.append(f"<p>{html.escape(s['description'])}</p>")
+        parts.append(f'<p class="note">{html.escape(s["coverage"])}</p>')
+        parts.append(results_table(s["rows"]))
+        parts.append("<h3>The paper's claims</h3>")
+        parts.append(claims_table(s["claims"]))
+        for fig in s["figures"]:
+            parts.append(image(fig, f"{s['name']}: {fig.stem}"))
+        parts.append('<h3>Provenance</h3><ul class="note">')
+        parts.extend(
+            f"<li>{html.escape(k)}: {html.escape(', '.join(v))}</li>"
+            for k, v in sorted(s["provenance"].items())
+        )
+        parts.append("</ul>")
+    parts.append(f"<script>{SCRIPT}</script></body></html>")
+    return "\n".join(parts) + "\n"

@@ -1,0 +1,173 @@
+"""Leaderboards from cell records: fixed columns, censoring visible, the same bytes on
+every regeneration, the claims' verdicts computed, and the page renders in Chromium.
+
+``tests/data/results-smoke`` holds the small records (no model weights) of a real run
+of the smoke suite: ``lkbench bench --suite smoke --results R`` then a copy of R
+without ``model.*`` and ``worker.log``.
+"""
+
+from __future__ import annotations
+
+import csv
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from lkbench.claims import INCONCLUSIVE, evaluate_claims, keeps_the_lane, scheme_order
+from lkbench.leaderboard import COLUMNS, Run, load_suite_results
+from lkbench.publish import write_leaderboards
+from lkbench.testing import run_cli
+
+DATA = Path(__file__).parent / "data"
+FIXTURE = DATA / "results-smoke"
+ROOT = Path(__file__).parent.parent
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("board")
+    write_leaderboards(FIXTURE, out)
+    return out
+
+
+def test_csv_has_the_documented_columns_and_a_row_per_cell_group(board):
+    with (board / "smoke.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert tuple(rows[0]) == COLUMNS
+    learned = [r for r in rows if r["seeds"]]
+    assert len(learned) == 8  # 2 algorithms x 2 schemes x 2 scenarios, one seed each
+    reference = [r for r in rows if not r["seeds"]]
+    assert {r["algorithm"] for r in reference} == {"centerline (scripted)", "scr-simple (scripted)"}
+    for r in reference:
+        assert float(r["eval_off_track_share"]) == 0.0
+
+
+def test_censored_runs_are_counted_at_their_budget_and_flagged(board):
+    with (board / "smoke.csv").open() as f:
+        rows = [r for r in csv.DictReader(f) if r["seeds"]]
+    for r in rows:  # nothing learns in 300 steps: every seed is censored
+        assert r["censored"] == "1" and r["converged"] == "0"
+        assert float(r["steps_iqm"]) == float(r["budget_steps"]) == 300.0
+    text = (board / "smoke.md").read_text()
+    assert "0/1" in text and "]*" in text and "censored" in text
+
+
+def test_regenerating_gives_the_same_bytes(board, tmp_path):
+    write_leaderboards(FIXTURE, tmp_path)
+    names = sorted(p.name for p in board.iterdir())
+    assert names == sorted(p.name for p in tmp_path.iterdir())
+    assert {"smoke.csv", "smoke.md", "index.html", "smoke-convergence.png"} <= set(names)
+    for name in names:
+        assert (board / name).read_bytes() == (tmp_path / name).read_bytes(), name
+
+
+def test_the_records_are_only_read(tmp_path):
+    copy = tmp_path / "results"
+    shutil.copytree(FIXTURE, copy)
+    before = {p: p.read_bytes() for p in copy.rglob("*") if p.is_file()}
+    write_leaderboards(copy, tmp_path / "out")
+    assert {p: p.read_bytes() for p in copy.rglob("*") if p.is_file()} == before
+
+
+def test_markdown_carries_provenance_and_claims(board):
+    text = (board / "smoke.md").read_text()
+    for needle in ("## Provenance", "git commit", "stable-baselines3", "python", "machine",
+                   "## The paper's claims", "| a1 |", "inconclusive"):  # fmt: skip
+        assert needle in text, needle
+
+
+def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) -> Run:
+    metrics = {
+        "laps": 3.0, "lap_time_s": 60.0, "mean_abs_track_pos": 0.1, "off_track_share": 0.0,
+        "collisions_per_km": 0.0, "steer_rate_straight": 0.1, "steer_rate_curve": 0.3,
+    } | evaluation  # fmt: skip
+    return Run("oval", "highway", algo, termination, "progress", seed, True, episodes,
+               episodes * 100, 10_000, 1.0, metrics, Path("."))  # fmt: skip
+
+
+def test_scheme_order_verdicts_follow_the_rule():
+    order = ("none", "stuck", "out-of-track", "out-of-track+stuck")
+    claimed = [_run("ddac", t, 10 + 10 * k + s, s) for k, t in enumerate(order) for s in range(5)]
+    assert scheme_order(claimed, "ddac").verdict == "supported"
+    reversed_ = [_run("ddac", t, 50 - 10 * k + s, s) for k, t in enumerate(order) for s in range(5)]
+    assert scheme_order(reversed_, "ddac").verdict == "contradicted"
+    flat = [_run("ddac", t, 10 + (s + k) % 5, s) for k, t in enumerate(order) for s in range(5)]
+    assert scheme_order(flat, "ddac").verdict == INCONCLUSIVE
+
+
+def test_keeping_the_lane_needs_laps_and_no_off_track():
+    good = [_run("dqn", "none", 5, s) for s in range(5)]
+    assert keeps_the_lane(good, "dqn").verdict == "supported"
+    standing = [_run("dqn", "none", 5, s, laps=0.0) for s in range(5)]
+    assert keeps_the_lane(standing, "dqn").verdict == "contradicted"
+    off = [_run("dqn", "none", 5, s, off_track_share=0.3) for s in range(5)]
+    assert keeps_the_lane(off, "dqn").verdict == "contradicted"
+
+
+def test_every_claim_has_a_computed_verdict_on_the_fixture():
+    runs = load_suite_results(FIXTURE / "smoke").runs
+    results = evaluate_claims(runs)
+    assert {r.claim for r in results} >= {"a1", "a2", "b1", "b2"}
+    assert all(r.verdict in ("supported", "contradicted", "inconclusive") for r in results)
+
+
+def test_cli_leaderboard_and_claims(tmp_path):
+    made = run_cli("leaderboard", "--results", str(FIXTURE), "--out", str(tmp_path))
+    assert made.returncode == 0, made.stderr
+    assert (tmp_path / "index.html").is_file()
+    claims = run_cli("claims", "--results", str(FIXTURE))
+    assert claims.returncode == 0 and "a1" in claims.stdout
+    empty = run_cli("leaderboard", "--results", str(tmp_path / "none"), "--out", str(tmp_path))
+    assert empty.returncode == 2 and "no suite results" in empty.stderr
+
+
+def test_committed_leaderboards_regenerate_byte_for_byte(tmp_path):
+    committed = ROOT / "leaderboards"
+    if not (ROOT / "results").is_dir() or not committed.is_dir():
+        pytest.skip("no committed results in this checkout")
+    write_leaderboards(ROOT / "results", tmp_path)
+    for path in sorted(committed.iterdir()):
+        assert path.read_bytes() == (tmp_path / path.name).read_bytes(), path.name
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium (.ci/run installs it)")
+def test_the_page_renders_and_sorts_in_headless_chromium(board, tmp_path):
+    flags = [
+        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        f"--user-data-dir={tmp_path / 'profile'}",
+    ]  # fmt: skip
+    page = (board / "index.html").as_uri()
+    shot = tmp_path / "page.png"
+    subprocess.run(
+        [CHROMIUM, *flags, f"--screenshot={shot}", "--window-size=1400,2000", page],
+        capture_output=True, timeout=120, check=True,
+    )  # fmt: skip
+    assert shot.stat().st_size > 20_000  # a blank page is a few kB
+    # After a click on the "episodes (IQM)" header the rows are in ascending order.
+    probe = tmp_path / "probe.html"
+    probe.write_text(
+        (board / "index.html")
+        .read_text()
+        .replace(
+            "</body>",
+            "<script>const th=[...document.querySelectorAll('table.results th')]"
+            ".find(h=>h.textContent==='episodes (IQM)');th.click();"
+            "const col=[...th.parentNode.children].indexOf(th);"
+            "const v=[...th.closest('table').tBodies[0].rows].map(r=>r.children[col]"
+            ".textContent).filter(t=>t!=='-').map(Number);"
+            "document.title='sorted:'+v.every((x,i)=>i===0||v[i-1]<=x)+':'+v.length+':'"
+            "+document.querySelectorAll('img').length;</script></body>",
+        )
+    )
+    dom = subprocess.run(
+        [CHROMIUM, *flags, "--dump-dom", probe.as_uri()],
+        capture_output=True, text=True, timeout=120, check=True,
+    ).stdout  # fmt: skip
+    assert "<title>sorted:true:8:" in dom
+    assert "sorted:true:8:0" not in dom  # the figures are there
