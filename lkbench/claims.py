@@ -7,7 +7,8 @@ are fixed here and in the README, never typed by hand:
 
 - a "better" claim is **supported** when the interval of the difference excludes 0
   in the claimed direction, **contradicted** when it excludes 0 the other way, and
-  **inconclusive** otherwise (or when either side has fewer than 2 runs);
+  **inconclusive** otherwise, and whenever either side of a comparison has fewer than 5
+  runs (a bootstrap over 2 or 3 runs says little: the suites report 5 seeds);
 - "about the same" (DDAC vs tiled on straights) is **supported** when the whole
   interval lies within +-25% of the tiled methods' IQM, **contradicted** when the
   whole interval lies outside that band, **inconclusive** otherwise;
@@ -36,7 +37,7 @@ TILED = ("qlearn", "dqn", "dqn-noreplay")
 SCHEME_ORDER = ("none", "stuck", "out-of-track", "out-of-track+stuck")
 EQUIVALENCE_MARGIN = 0.25
 OFF_TRACK_LIMIT = 0.05
-MIN_RUNS = 2
+MIN_RUNS = 5
 
 
 @dataclass(frozen=True)
@@ -88,23 +89,70 @@ def _drives(run: Run) -> bool:
     return (run.evaluation["laps"] or 0) >= 1
 
 
-def smoother_on_curves(runs: list[Run]) -> ClaimResult:
-    tiled = [r for r in runs if r.algo in TILED and _drives(r)]
-    ddac = [r for r in runs if r.algo == "ddac" and _drives(r)]
-    x, y = _paired_strata(tiled, ddac, lambda r: r.evaluation["steer_rate_curve"], _task)
-    verdict, text = _better(x, y, higher_is_claimed=True)
-    return ClaimResult(
+def _compare(
+    runs: list[Run],
+    x_algos: tuple[str, ...],
+    y_algos: tuple[str, ...],
+    value: Callable[[Run], float | None],
+    drives_only: bool = False,
+):
+    """Per-task values of the x and the y algorithms, on the tasks both have."""
+
+    def pick(algos: tuple[str, ...]) -> list[Run]:
+        return [r for r in runs if r.algo in algos and (_drives(r) or not drives_only)]
+
+    return _paired_strata(pick(x_algos), pick(y_algos), value, _task)
+
+
+@dataclass(frozen=True)
+class BetterClaim:
+    """A claim that the x algorithms beat the y algorithms on a measure: x - y > 0."""
+
+    claim: str
+    statement: str
+    measure: str
+    x_algos: tuple[str, ...]
+    y_algos: tuple[str, ...]
+    value: Callable[[Run], float | None]
+    drives_only: bool = False
+
+    def evaluate(self, runs: list[Run]) -> ClaimResult:
+        x, y = _compare(runs, self.x_algos, self.y_algos, self.value, self.drives_only)
+        verdict, text = _better(x, y, higher_is_claimed=True)
+        return ClaimResult(self.claim, self.statement, f"{self.measure}: {text}", verdict)
+
+
+BETTER_CLAIMS = (
+    BetterClaim(
         "a1",
         "DDAC steers more smoothly than the tiled methods on curves",
-        f"steer rate on curves (1/s), tiled - DDAC: {text}",
-        verdict,
-    )
+        "steer rate on curves (1/s), tiled - DDAC",
+        TILED,
+        ("ddac",),
+        lambda r: r.evaluation["steer_rate_curve"],
+        drives_only=True,
+    ),
+    BetterClaim(
+        "b1",
+        "DQN without replay converges in fewer episodes than with replay",
+        "episodes to converge (censored at budget), DQN - DQN without replay",
+        ("dqn",),
+        ("dqn-noreplay",),
+        lambda r: float(r.episodes),
+    ),
+    BetterClaim(
+        "b2",
+        "DQN without replay performs better than with replay",
+        "evaluation laps, DQN without replay - DQN",
+        ("dqn-noreplay",),
+        ("dqn",),
+        lambda r: r.evaluation["laps"],
+    ),
+)
 
 
 def same_on_straights(runs: list[Run]) -> ClaimResult:
-    tiled = [r for r in runs if r.algo in TILED and _drives(r)]
-    ddac = [r for r in runs if r.algo == "ddac" and _drives(r)]
-    x, y = _paired_strata(tiled, ddac, lambda r: r.evaluation["steer_rate_straight"], _task)
+    x, y = _compare(runs, TILED, ("ddac",), lambda r: r.evaluation["steer_rate_straight"], True)
     statement = "DDAC steers about as smoothly as the tiled methods on straights"
     if sum(map(len, x)) < MIN_RUNS or sum(map(len, y)) < MIN_RUNS:
         return ClaimResult("a2", statement, "too few runs that drive", INCONCLUSIVE)
@@ -121,32 +169,6 @@ def same_on_straights(runs: list[Run]) -> ClaimResult:
         statement,
         f"steer rate on straights (1/s), tiled - DDAC: {point:+.3g} [95% CI {low:+.3g}, "
         f"{high:+.3g}], equivalence band +-{margin:.3g}",
-        verdict,
-    )
-
-
-def noreplay_converges_faster(runs: list[Run]) -> ClaimResult:
-    dqn = [r for r in runs if r.algo == "dqn"]
-    noreplay = [r for r in runs if r.algo == "dqn-noreplay"]
-    x, y = _paired_strata(dqn, noreplay, lambda r: float(r.episodes), _task)
-    verdict, text = _better(x, y, higher_is_claimed=True)
-    return ClaimResult(
-        "b1",
-        "DQN without replay converges in fewer episodes than with replay",
-        f"episodes to converge (censored at budget), DQN - DQN without replay: {text}",
-        verdict,
-    )
-
-
-def noreplay_performs_better(runs: list[Run]) -> ClaimResult:
-    dqn = [r for r in runs if r.algo == "dqn"]
-    noreplay = [r for r in runs if r.algo == "dqn-noreplay"]
-    x, y = _paired_strata(noreplay, dqn, lambda r: r.evaluation["laps"], _task)
-    verdict, text = _better(x, y, higher_is_claimed=True)
-    return ClaimResult(
-        "b2",
-        "DQN without replay performs better than with replay",
-        f"evaluation laps, DQN without replay - DQN: {text}",
         verdict,
     )
 
@@ -206,12 +228,8 @@ def evaluate_claims(runs: list[Run]) -> list[ClaimResult]:
     """Every claim of the paper that the suite's runs can speak to."""
     algos = sorted({r.algo for r in runs})
     paper_algos = [a for a in (*TILED, "ddac") if a in algos]
-    results = [
-        smoother_on_curves(runs),
-        same_on_straights(runs),
-        noreplay_converges_faster(runs),
-        noreplay_performs_better(runs),
-    ]
+    results = [claim.evaluate(runs) for claim in BETTER_CLAIMS]
+    results.insert(1, same_on_straights(runs))
     results += [scheme_order(runs, a) for a in paper_algos]
     results += [keeps_the_lane(runs, a) for a in paper_algos]
     return results

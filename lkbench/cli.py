@@ -17,8 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from lkbench.bench.suites import SuiteError
-from lkbench.scenario import ScenarioError
+from lkbench.scenario import ProblemsError, ScenarioError
 from lkbench.termination import TERMINATIONS
 
 app = typer.Typer(
@@ -45,7 +44,7 @@ def user_errors() -> Iterator[None]:
     """Turn input errors into one line each on stderr and exit code 2."""
     try:
         yield
-    except (ScenarioError, SuiteError) as err:
+    except ProblemsError as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
         raise typer.Exit(INPUT_ERROR) from None

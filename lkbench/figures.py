@@ -28,7 +28,7 @@ from lkbench.stats import stratified_bootstrap_ci
 
 SCHEMES = ("none", "stuck", "out-of-track", "out-of-track+stuck")
 #: Arc length (m) shown either side of the tightest curve's apex in paths.png.
-PATH_WINDOW_M = 70.0
+PATH_WINDOW_M = 45.0
 #: Bootstrap resamples per point of the learning curves' bands.
 CURVE_REPS = 1000
 #: PNG metadata left out, so that the same data give the same bytes.
@@ -89,10 +89,13 @@ def paths_figure(runs: list[Run], out: Path) -> Path | None:
     env = LaneKeepingEnv(_scenario_of(tiled))
     track = env.track
     env.close()
-    apex = float(track.s[int(np.argmax(np.abs(track.curvature)))])
+    apex = _tightest_curve_s(track)
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5.5), dpi=100, sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        1, 2, figsize=(12, 5.5), dpi=100, sharex=True, sharey=True, layout="constrained"
+    )
     norm = plt.Normalize(-1.0, 1.0)
+    extent = []
     for ax, run, title in ((axes[0], tiled, "tiled"), (axes[1], ddac, "DDAC")):
         for edge in (track.left_edge, track.right_edge):
             ax.plot(edge[:, 0], edge[:, 1], color="0.35", lw=1.2)
@@ -100,6 +103,8 @@ def paths_figure(runs: list[Run], out: Path) -> Path | None:
         s = np.array([float(r["s"]) for r in rows])
         near = np.abs((s - apex + track.length / 2) % track.length - track.length / 2)
         keep = near < PATH_WINDOW_M
+        if not keep.any():  # the car never got there: draw where it went
+            keep = np.ones(len(rows), dtype=bool)
         x = np.array([float(r["x"]) for r in rows])[keep]
         y = np.array([float(r["y"]) for r in rows])[keep]
         steer = np.array([float(r["steer"]) for r in rows])[keep]
@@ -107,13 +112,25 @@ def paths_figure(runs: list[Run], out: Path) -> Path | None:
         ax.set_title(f"{title}: {run.algo}, seed {run.seed}, {run.reward}")
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
-    if len(x):
-        axes[0].set_xlim(x.min() - 25, x.max() + 25)
-        axes[0].set_ylim(y.min() - 25, y.max() + 25)
+        extent.append((x.min(), x.max(), y.min(), y.max()))
+    x0, x1 = min(e[0] for e in extent) - 12, max(e[1] for e in extent) + 12
+    y0, y1 = min(e[2] for e in extent) - 12, max(e[3] for e in extent) + 12
+    axes[0].set_xlim(x0, x1)
+    axes[0].set_ylim(y0, y1)
     axes[0].set_ylabel("y (m)")
-    fig.colorbar(points, ax=axes, label="steer (-1 full right, +1 full left)", shrink=0.8)
+    fig.colorbar(points, ax=axes, label="steer (-1 full right, +1 full left)")
     fig.suptitle(f"{scenario}: evaluation path through the tightest curve (scheme none)")
     return _save(plt, fig, out)
+
+
+def _tightest_curve_s(track) -> float:
+    """Arc length of the curve that stays tightest over the next 15 m (a lone kink
+    where two lanes meet is not a curve)."""
+    n = max(1, int(15.0 / (track.length / len(track))))
+    kappa = np.abs(track.curvature)
+    windows = np.lib.stride_tricks.sliding_window_view(np.concatenate((kappa, kappa)), n)
+    start = int(np.argmax(windows[: len(track)].min(axis=1)))
+    return float(track.s[(start + n // 2) % len(track)])
 
 
 def _scenario_of(run: Run) -> str:

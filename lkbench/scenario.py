@@ -44,12 +44,17 @@ class Problem:
         return f"{where}: {self.message}"
 
 
-class ScenarioError(ValueError):
-    """A scenario file (or name) that cannot be used; ``str()`` is one line a problem."""
+class ProblemsError(ValueError):
+    """An input file that cannot be used; ``problems`` are its FILE:LINE lines and
+    ``str()`` is one line a problem (the CLI prints them and exits 2)."""
 
     def __init__(self, problems: list[Problem]) -> None:
         self.problems = problems
         super().__init__("\n".join(str(p) for p in problems))
+
+
+class ScenarioError(ProblemsError):
+    """A scenario file (or name) that cannot be used."""
 
 
 # --- the scenario model --------------------------------------------------------------

@@ -212,8 +212,8 @@ def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
         groups[(s["scenario"], s["algo"], s["termination"])].append(r)
     rows = []
     for (scenario, algo, termination), group in sorted(groups.items()):
-        converged = [
-            r["summary"]["converged_episode"]
+        converged = [  # episodes up to and including the first that learned
+            r["summary"]["converged_episode"] + 1
             for r in group
             if r["summary"]["converged_episode"] is not None
         ]

@@ -30,7 +30,7 @@ from typing import Any
 
 import yaml
 
-from lkbench.scenario import Problem, ScenarioError, resolve
+from lkbench.scenario import Problem, ProblemsError, ScenarioError, resolve
 
 #: Rough training throughput (env steps per second, one process, this 2-core machine)
 #: for estimates only; measured by the quick suite (see the README).
@@ -48,12 +48,8 @@ EVAL_STEPS_PER_SECOND = 1500.0
 CELL_STARTUP_S = 4.0
 
 
-class SuiteError(ValueError):
-    """A suite file that cannot be used; ``problems`` are FILE:LINE lines."""
-
-    def __init__(self, problems: list[Problem]) -> None:
-        self.problems = problems
-        super().__init__("\n".join(str(p) for p in problems))
+class SuiteError(ProblemsError):
+    """A suite file (or name) that cannot be used."""
 
 
 @dataclass(frozen=True)
