@@ -615,6 +615,86 @@ def claims(
         console.print(table)
 
 
+plot_app = typer.Typer(help="Figures: a run's trajectory, a results directory's figures.")
+app.add_typer(plot_app, name="plot")
+
+
+@plot_app.command("trajectory")
+def plot_trajectory(
+    run_dir: Annotated[
+        str, typer.Argument(help="A run directory (after lkbench eval) or a bench cell.")
+    ],
+    out: Annotated[str | None, typer.Option("-o", "--out", help="PNG file.")] = None,
+) -> None:
+    """Draw the evaluation's trajectory.csv on the track, coloured by steering."""
+    from pathlib import Path
+
+    from lkbench.figures import trajectory_figure
+    from lkbench.records import read_json
+
+    run = Path(run_dir)
+    candidates = [run / "trajectory.csv", run / "eval" / "trajectory.csv"]
+    trajectory = next((p for p in candidates if p.is_file()), None)
+    config = next(
+        (p for p in (run / "config.json", run / "run" / "config.json") if p.is_file()), None
+    )
+    if trajectory is None or config is None:
+        print(f"{run}: no trajectory.csv and config.json here (run lkbench eval first)",
+              file=sys.stderr)  # fmt: skip
+        raise typer.Exit(INPUT_ERROR)
+    cfg = read_json(config)
+    target = Path(out) if out else run / "trajectory.png"
+    with user_errors():
+        _writable(target)
+        trajectory_figure(
+            trajectory,
+            cfg["scenario"],
+            f"{cfg['algo']} on {Path(cfg['scenario']).stem}, seed {cfg['seed']}, "
+            f"{cfg['termination']}: evaluation episode 0",
+            target,
+        )
+    console.print(f"wrote {target}", soft_wrap=True)
+
+
+@plot_app.command("figures")
+def plot_figures(
+    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
+    out: Annotated[str, typer.Option(help="Where to write the PNGs.")] = "figures",
+) -> None:
+    """The paper's figures, redrawn, for every suite: paths through the tightest curve
+    (its Fig. 2), episodes to converge per scheme (Fig. 3), learning curves."""
+    from pathlib import Path
+
+    from lkbench.figures import convergence_figure, learning_figure, paths_figure
+    from lkbench.leaderboard import aggregate, load_suite_results
+    from lkbench.publish import suite_directories
+
+    target = Path(out)
+    directories = suite_directories(Path(results))
+    if not directories:
+        print(f"{results}: no suite results here (run lkbench bench first)", file=sys.stderr)
+        raise typer.Exit(INPUT_ERROR)
+    with user_errors():
+        target.mkdir(parents=True, exist_ok=True)
+    for directory in directories:
+        suite = load_suite_results(directory)
+        for path in (
+            convergence_figure(aggregate(suite.runs), target / f"{suite.name}-convergence.png"),
+            learning_figure(suite.runs, target / f"{suite.name}-learning.png"),
+            paths_figure(suite.runs, target / f"{suite.name}-paths.png"),
+        ):
+            if path is not None:
+                console.print(f"wrote {path}", soft_wrap=True)
+
+
+def _writable(path) -> None:
+    """Create a file's folder; a place that cannot be written is a ValueError."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValueError(f"{path}: cannot write there ({err.strerror})") from None
+
+
 def _training_progress() -> Progress:
     return _progress("episodes {task.fields[episodes]}  best laps {task.fields[laps]}")
 

@@ -94,25 +94,17 @@ def paths_figure(runs: list[Run], out: Path) -> Path | None:
     fig, axes = plt.subplots(
         1, 2, figsize=(12, 5.5), dpi=100, sharex=True, sharey=True, layout="constrained"
     )
-    norm = plt.Normalize(-1.0, 1.0)
     extent = []
     for ax, run, title in ((axes[0], tiled, "tiled"), (axes[1], ddac, "DDAC")):
-        for edge in (track.left_edge, track.right_edge):
-            ax.plot(edge[:, 0], edge[:, 1], color="0.35", lw=1.2)
         rows = _read_csv(run.directory / "eval" / "trajectory.csv")
         s = np.array([float(r["s"]) for r in rows])
         near = np.abs((s - apex + track.length / 2) % track.length - track.length / 2)
         keep = near < PATH_WINDOW_M
         if not keep.any():  # the car never got there: draw where it went
             keep = np.ones(len(rows), dtype=bool)
-        x = np.array([float(r["x"]) for r in rows])[keep]
-        y = np.array([float(r["y"]) for r in rows])[keep]
-        steer = np.array([float(r["steer"]) for r in rows])[keep]
-        points = ax.scatter(x, y, c=steer, cmap="coolwarm", norm=norm, s=14, zorder=3)
+        points, box = _draw_path(plt, ax, track, rows, keep)
         ax.set_title(f"{title}: {run.algo}, seed {run.seed}, {run.reward}")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        extent.append((x.min(), x.max(), y.min(), y.max()))
+        extent.append(box)
     x0, x1 = min(e[0] for e in extent) - 12, max(e[1] for e in extent) + 12
     y0, y1 = min(e[2] for e in extent) - 12, max(e[3] for e in extent) + 12
     axes[0].set_xlim(x0, x1)
@@ -120,6 +112,41 @@ def paths_figure(runs: list[Run], out: Path) -> Path | None:
     axes[0].set_ylabel("y (m)")
     fig.colorbar(points, ax=axes, label="steer (-1 full right, +1 full left)")
     fig.suptitle(f"{scenario}: evaluation path through the tightest curve (scheme none)")
+    return _save(plt, fig, out)
+
+
+def _draw_path(plt, ax, track, rows: list[dict[str, str]], keep: np.ndarray):
+    """The road's edges and the kept trajectory rows, coloured by steer; returns the
+    scatter (for a colour bar) and the path's bounding box."""
+    for edge in (track.left_edge, track.right_edge):
+        ax.plot(edge[:, 0], edge[:, 1], color="0.35", lw=1.2)
+    x = np.array([float(r["x"]) for r in rows])[keep]
+    y = np.array([float(r["y"]) for r in rows])[keep]
+    steer = np.array([float(r["steer"]) for r in rows])[keep]
+    points = ax.scatter(
+        x, y, c=steer, cmap="coolwarm", norm=plt.Normalize(-1.0, 1.0), s=14, zorder=3
+    )
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    return points, (x.min(), x.max(), y.min(), y.max())
+
+
+def trajectory_figure(trajectory: Path, scenario: str, title: str, out: Path) -> Path:
+    """A whole evaluation episode (trajectory.csv) on the track, coloured by steer."""
+    from lkbench.env import LaneKeepingEnv
+
+    env = LaneKeepingEnv(scenario)
+    track = env.track
+    env.close()
+    rows = _read_csv(trajectory)
+    if not rows:
+        raise ValueError(f"{trajectory}: no trajectory rows to draw")
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(10, 7), dpi=100, layout="constrained")
+    points, _ = _draw_path(plt, ax, track, rows, np.ones(len(rows), dtype=bool))
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    fig.colorbar(points, ax=ax, label="steer (-1 full right, +1 full left)")
     return _save(plt, fig, out)
 
 

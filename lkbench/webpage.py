@@ -66,7 +66,7 @@ def _value(value: Any) -> str:
     if value is None:
         return "-"
     if isinstance(value, float):
-        return f"{value:,.3f}"
+        return f"{value:,.0f}" if value.is_integer() and abs(value) >= 100 else f"{value:,.3f}"
     return html.escape(str(value))
 
 

@@ -127,6 +127,14 @@ def test_committed_leaderboards_regenerate_byte_for_byte(tmp_path):
     committed = ROOT / "leaderboards"
     if not (ROOT / "results").is_dir() or not committed.is_dir():
         pytest.skip("no committed results in this checkout")
+    changed = subprocess.run(
+        ["git", "status", "--porcelain", "--", "results", "leaderboards", "lkbench"],
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    if changed.returncode != 0 or changed.stdout.strip():
+        pytest.skip(
+            "results/, leaderboards/ or lkbench/ differ from the commit (a suite is running?)"
+        )
     write_leaderboards(ROOT / "results", tmp_path)
     for path in sorted(committed.iterdir()):
         assert path.read_bytes() == (tmp_path / path.name).read_bytes(), path.name
@@ -171,3 +179,16 @@ def test_the_page_renders_and_sorts_in_headless_chromium(board, tmp_path):
     ).stdout  # fmt: skip
     assert "<title>sorted:true:8:" in dom
     assert "sorted:true:8:0" not in dom  # the figures are there
+
+
+def test_plot_commands_draw_pngs(tmp_path):
+    cell = sorted((FIXTURE / "smoke").glob("ddac-racetrack-none-*"))[0]
+    out = tmp_path / "deep" / "trajectory.png"
+    drawn = run_cli("plot", "trajectory", str(cell), "-o", str(out))
+    assert drawn.returncode == 0, drawn.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    nothing = run_cli("plot", "trajectory", str(tmp_path))
+    assert nothing.returncode == 2 and "no trajectory.csv" in nothing.stderr
+    figures = run_cli("plot", "figures", "--results", str(FIXTURE), "--out", str(tmp_path / "f"))
+    assert figures.returncode == 0, figures.stderr
+    assert (tmp_path / "f" / "smoke-convergence.png").is_file()
