@@ -140,6 +140,10 @@ def run_cells(
         if st is Status.CORRUPT:
             state.notes.append(f"{cs.directory.name}: record.json is unreadable; running it again")
         state.queue.append(cs)
+    # Seed by seed: the first seed of every configuration, then the second...: a suite
+    # stopped half-way has every configuration with some seeds, not some with all.
+    seeds = sorted({cs.cell.seed for cs in state.queue})
+    state.queue.sort(key=lambda cs: seeds.index(cs.cell.seed))
     on_change(state)
     try:
         while state.queue or state.running:
