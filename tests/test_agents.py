@@ -68,6 +68,49 @@ def test_overrides_are_typed():
         parse_overrides(["alpha"])
 
 
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"learning_rate": "fast"}, "hyperparameter learning_rate of ddac: expected float"),
+        ({"gamma": 1.5}, "hyperparameter gamma of ddac: 1.5 is outside [0, 1]"),
+        ({"batch_size": 2.5}, "hyperparameter batch_size of ddac: expected an integer"),
+        ({"net_arch": [64, 0]}, "hyperparameter net_arch of ddac: 0 is outside"),
+        ({"net_arch": 64}, "hyperparameter net_arch of ddac: expected a list"),
+        ({"noise_sigma": [0.1, "x", 0.1]}, "noise_sigma of ddac[1]: expected float"),
+        ({"learning_rate": True}, "learning_rate of ddac: expected float, got True"),
+    ],
+)
+def test_hyperparameters_are_type_and_range_checked(override, message):
+    with pytest.raises(ValueError) as info:
+        load_hyperparameters("ddac", "racetrack", override, DDACParams)
+    assert message in str(info.value)
+
+
+def test_numbers_written_as_text_are_read_as_numbers():
+    # YAML 1.1 reads 1e-3 (no dot) as text: --hp learning_rate=1e-3 must still work.
+    (value,) = parse_overrides(["learning_rate=1e-3"]).values()
+    assert value == "1e-3"
+    params = load_hyperparameters("ddac", "racetrack", {"learning_rate": value}, DDACParams)
+    assert params.learning_rate == 0.001 and isinstance(params.learning_rate, float)
+    assert (
+        load_hyperparameters("ddac", "racetrack", {"batch_size": 32.0}, DDACParams).batch_size == 32
+    )
+
+
+def test_cli_bad_hyperparameter_is_one_line_exit_2(tmp_path):
+    run = tmp_path / "run"
+    bad = run_cli(
+        "train", "--algo", "dqn", "--scenario", "racetrack", "--out", str(run),
+        "--steps", "10", "--hp", "learning_rate=abc",
+    )  # fmt: skip
+    assert bad.returncode == 2
+    assert (
+        bad.stderr.strip()
+        == "error: hyperparameter learning_rate of dqn: expected float, got 'abc'"
+    )
+    assert not run.exists()  # no half-written run directory
+
+
 def _episodes(run: Path) -> list[dict]:
     with (run / "episodes.csv").open() as f:
         return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(f)]

@@ -83,6 +83,20 @@ def test_cli_rejects_a_bad_suite_with_one_line_per_problem(tmp_path):
     assert unknown.returncode == 2 and "not a suite file nor a bundled suite" in unknown.stderr
 
 
+def test_suite_hyperparameters_are_checked_like_hp(tmp_path):
+    bad = _write(
+        tmp_path / "hp.yml",
+        "algorithms: [ddac]\nterminations: [none]\nscenarios: [racetrack]\nseeds: [0]\n"
+        "hyperparameters:\n  ddac: {learning_rate: fast}\n",
+    )
+    with pytest.raises(SuiteError) as info:
+        load_suite(bad)
+    assert [str(p) for p in info.value.problems] == [
+        f"{bad}:5: hyperparameters.ddac: hyperparameter learning_rate of ddac: "
+        "expected float, got 'fast'"
+    ]
+
+
 def test_cell_identity_follows_the_resolved_configuration(tmp_path):
     base = "algorithms: [ddac]\nterminations: [none]\nscenarios: [racetrack]\nseeds: [0]\n"
     a = expand(load_suite(_write(tmp_path / "a.yml", base)))[0]
@@ -227,22 +241,25 @@ def test_a_truncated_record_is_reported_and_its_cell_rerun(reference, tmp_path):
 
 
 def test_a_failing_cell_keeps_its_traceback_is_retried_once_and_fails_the_exit_code(tmp_path):
+    # A step size of 1e308 is a valid number that makes Q-learning diverge (NaN): the
+    # cell's process stops with TrainingDiverged, its traceback in the log.
     suite = _write(
         tmp_path / "failing.yml",
         "algorithms: [qlearn, dqn]\nterminations: [none]\nscenarios: [racetrack]\n"
-        "seeds: [100]\nsteps: {qlearn: 200, dqn: 200}\nmax_episode_steps: 100\n"
-        "eval_episodes: 1\nhyperparameters: {dqn: {learning_rate: fast}}\n",
+        "seeds: [100]\nsteps: {qlearn: 2000, dqn: 200}\nmax_episode_steps: 100\n"
+        "eval_episodes: 1\nhyperparameters: {dqn: {learning_starts: 50}, qlearn: "
+        "{alpha: 1.0e+308, epsilon_start: 0.0, epsilon_end: 0.0}}\n",
     )
     result = _bench(tmp_path / "r", suite=str(suite))
     assert result.returncode == 1
     assert "retrying once" in result.stderr and "failed twice" in result.stderr
     assert "rerun failed cells with: lkbench bench --suite" in result.stderr
     suite_dir = tmp_path / "r" / "failing"
-    (error,) = suite_dir.glob("dqn-*/error.json")
+    (error,) = suite_dir.glob("qlearn-*/error.json")
     failure = read_json(error)
     assert failure["attempt"] == 2 and failure["exit_code"] != 0
-    assert "Traceback" in failure["log"]
-    assert len(list(suite_dir.glob("qlearn-*/record.json"))) == 1  # the other cell went on
+    assert "Traceback" in failure["log"] and "TrainingDiverged" in failure["log"]
+    assert len(list(suite_dir.glob("dqn-*/record.json"))) == 1  # the other cell went on
 
 
 def test_a_second_harness_on_the_same_results_refuses(tmp_path):

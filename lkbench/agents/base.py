@@ -17,6 +17,7 @@ from typing import Any, Protocol
 import numpy as np
 import yaml
 
+from lkbench.agents.checks import checked
 from lkbench.scr import SCRState
 
 #: Called after every training step with the number of steps so far; returning
@@ -57,7 +58,7 @@ def load_hyperparameters(
             f"unknown hyperparameter(s) {', '.join(unknown)} for {algo}; "
             f"known: {', '.join(sorted(known))}"
         )
-    return schema(**values)
+    return schema(**checked(schema, values, algo))
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

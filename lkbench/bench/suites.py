@@ -223,12 +223,29 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 report(key, f"steps.{algo} must be a positive integer, got {value!r}")
             elif key == "hyperparameters" and not isinstance(value, dict):
                 report(key, f"hyperparameters.{algo} must map names to values")
+            elif key == "hyperparameters":
+                problem = _hyperparameter_problem(algo, value)
+                if problem:
+                    report(key, f"hyperparameters.{algo}: {problem}")
     for key in ("max_episode_steps", "learned_laps", "eval_episodes"):
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
             report(key, f"{key} must be a positive integer, got {value!r}")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
+
+
+def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
+    """What is wrong with a suite's overrides for ``algo`` (unknown key, bad type or
+    range), checked as ``--hp`` is; None when they resolve."""
+    from lkbench.agents.base import load_hyperparameters
+    from lkbench.agents.registry import algorithm
+
+    try:
+        load_hyperparameters(algo, "default", overrides, algorithm(algo).params)
+    except ValueError as err:
+        return str(err)
+    return None
 
 
 def estimate_cell_seconds(algo: str, steps: int, eval_episodes: int, episode_steps: int) -> float:
