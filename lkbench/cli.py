@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from lkbench.errors import InputError
 from lkbench.scenario import ProblemsError, ScenarioError
 from lkbench.termination import TERMINATIONS
 
@@ -41,14 +42,15 @@ ScenarioArg = Annotated[
 
 @contextmanager
 def user_errors() -> Iterator[None]:
-    """Turn input errors into one line each on stderr and exit code 2."""
+    """Turn the user's mistakes (InputError) into one line each on stderr, exit code 2;
+    anything else is lkbench's own failure and keeps its traceback (exit 1)."""
     try:
         yield
     except ProblemsError as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
         raise typer.Exit(INPUT_ERROR) from None
-    except ValueError as err:
+    except InputError as err:
         print(f"error: {err}", file=sys.stderr)
         raise typer.Exit(INPUT_ERROR) from None
 
@@ -412,7 +414,7 @@ def evaluate_run(
         cfg, agent = load_run(run)
         env = make_env(cfg, scenario)
         if env.features.name != cfg["features"]:
-            raise ValueError(
+            raise InputError(
                 f"{scenario} observes {env.features.name}, the agent {cfg['features']}"
             )
     target = Path(out) if out else run if scenario is None else run / f"eval-{env.scenario.name}"
@@ -692,7 +694,7 @@ def _writable(path) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
-        raise ValueError(f"{path}: cannot write there ({err.strerror})") from None
+        raise InputError(f"{path}: cannot write there ({err.strerror})") from None
 
 
 def _training_progress() -> Progress:

@@ -18,6 +18,7 @@ import numpy as np
 
 from lkbench import scenario as scenario_io
 from lkbench.backends import make_backend
+from lkbench.errors import InputError
 from lkbench.rewards import DEFAULT_REWARD, reward_function
 from lkbench.scenario import Scenario
 from lkbench.scr import SCRAdapter, SCRState, beams_problem, feature_set
@@ -64,7 +65,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         beams = sensors.beams_deg if beams_deg is None else beams_deg
         problem = beams_problem(beams)
         if problem:  # before the backend: a SUMO start costs a second
-            raise ValueError(f"beams_deg: {problem}")
+            raise InputError(f"beams_deg: {problem}")
         self.max_steps = max_steps or self.scenario.episode.max_steps
         self.backend = make_backend(self.scenario, **(backend_options or {}))
         self.track = self.backend.track

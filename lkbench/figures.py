@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from lkbench.errors import InputError
 from lkbench.leaderboard import Run
 from lkbench.records import write_atomic
 from lkbench.stats import stratified_bootstrap_ci
@@ -140,7 +141,7 @@ def trajectory_figure(trajectory: Path, scenario: str, title: str, out: Path) ->
     env.close()
     rows = _read_csv(trajectory)
     if not rows:
-        raise ValueError(f"{trajectory}: no trajectory rows to draw")
+        raise InputError(f"{trajectory}: no trajectory rows to draw")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(10, 7), dpi=100, layout="constrained")
     points, _ = _draw_path(plt, ax, track, rows, np.ones(len(rows), dtype=bool))

@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from lkbench.errors import InputError
+
 
 def write_atomic(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file and a rename."""
@@ -62,6 +64,6 @@ def read_json(path: Path) -> Any:
     """Read a JSON record; NaN or infinity in it is an error (ValueError)."""
 
     def reject(constant: str) -> None:
-        raise ValueError(f"{path}: {constant} is not JSON")
+        raise InputError(f"{path}: {constant} is not JSON")
 
     return json.loads(Path(path).read_text(), parse_constant=reject)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import TypeVar
 
+from lkbench.errors import InputError
+
 T = TypeVar("T")
 
 
@@ -13,4 +15,4 @@ def lookup(registry: Mapping[str, T], name: str, what: str) -> T:
     try:
         return registry[name]
     except KeyError:
-        raise ValueError(f"unknown {what} {name!r}; choose one of {', '.join(registry)}") from None
+        raise InputError(f"unknown {what} {name!r}; choose one of {', '.join(registry)}") from None

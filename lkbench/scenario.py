@@ -21,6 +21,7 @@ from pathlib import Path
 from lxml import etree
 
 from lkbench.dynamics import VehicleModel, VehicleParams
+from lkbench.errors import InputError
 from lkbench.scr import DEFAULT_BEAMS_DEG
 from lkbench.segments import Arc, Clothoid, Segment, Straight, closing_gap, smallest_radius
 
@@ -44,7 +45,7 @@ class Problem:
         return f"{where}: {self.message}"
 
 
-class ProblemsError(ValueError):
+class ProblemsError(InputError):
     """An input file that cannot be used; ``problems`` are its FILE:LINE lines and
     ``str()`` is one line a problem (the CLI prints them and exits 2)."""
 

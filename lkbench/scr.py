@@ -37,6 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from lkbench.errors import InputError
 from lkbench.registry import lookup
 from lkbench.track import Track, wrap_angle
 
@@ -170,7 +171,7 @@ class SCRAdapter:
     def __post_init__(self) -> None:
         problem = beams_problem(self.beams_deg)
         if problem:
-            raise ValueError(f"beams_deg: {problem}")
+            raise InputError(f"beams_deg: {problem}")
         # Stored counter-clockwise (world angle = yaw + beam): SCR's clockwise angles negated.
         self._beams = -np.radians(np.asarray(self.beams_deg, dtype=float))
         self._ux = np.empty(19)
@@ -282,7 +283,7 @@ class FeatureSet:
         try:
             return self.names.index(name)
         except ValueError:
-            raise ValueError(
+            raise InputError(
                 f"feature set {self.name!r} has no entry {name!r}; it has {', '.join(self.names)}"
             ) from None
 

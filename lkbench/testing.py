@@ -15,6 +15,7 @@ import numpy as np
 
 from lkbench.drivers import make_policy, scripted_policy
 from lkbench.env import LaneKeepingEnv
+from lkbench.errors import InputError
 from lkbench.evaluation import EpisodeRecord, run_episode
 from lkbench.track import Track
 
@@ -82,7 +83,7 @@ def run_scripted(
     """
     wanted = scripted_policy(policy).beams_deg
     if wanted is not None and tuple(env.adapter.beams_deg) != tuple(wanted):
-        raise ValueError(
+        raise InputError(
             f"policy {policy!r} reads with beams {list(wanted)}; build the env with them"
         )
     pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)

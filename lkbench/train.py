@@ -24,6 +24,7 @@ from lkbench import scenario as scenario_io
 from lkbench.agents.base import load_hyperparameters
 from lkbench.agents.registry import algorithm
 from lkbench.env import LaneKeepingEnv
+from lkbench.errors import InputError
 from lkbench.metrics import EpisodeMetrics
 from lkbench.records import read_json, write_json
 from lkbench.runinfo import run_info
@@ -209,7 +210,7 @@ def _require_tensorboard() -> None:
     try:
         import tensorboard  # noqa: F401
     except ImportError:
-        raise ValueError(
+        raise InputError(
             "--tensorboard needs the tensorboard package: pip install 'lkbench[tensorboard]'"
         ) from None
 
@@ -219,7 +220,7 @@ def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
     with mirrored rangefinders and opponent sectors."""
     recorded = cfg.get("sensor_convention", 1)  # runs before the field were convention 1
     if recorded != SENSOR_CONVENTION:
-        raise ValueError(
+        raise InputError(
             f"{run_dir}: trained with sensor convention {recorded} (rangefinders and "
             f"opponent sectors counter-clockwise, mirrored against SCR); this lkbench reads "
             f"them clockwise as SCR (convention {SENSOR_CONVENTION}): retrain the run"

@@ -276,3 +276,23 @@ def test_train_refuses_an_existing_run_directory_unless_forced(tmp_path):
     assert not (run / "eval.json").exists() and (run / "summary.json").is_file()
     config = json.loads((run / "config.json").read_text())
     assert config["steps"] == 50 and config["hyperparameters"]["total_steps"] == 50
+
+
+def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
+    """Only lkbench's InputError is the user's mistake; a ValueError from inside
+    (numpy, torch, SB3, lkbench itself) is not turned into a one-line exit 2."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, lkbench.train as t\n"
+        "def broken(*a, **k): raise ValueError('an internal failure')\n"
+        "t.train = broken\n"
+        "from lkbench.cli import main\n"
+        "sys.argv = ['lkbench'] + sys.argv[1:]\n"
+        "main()\n"
+    )
+    args = ["train", "--algo", "qlearn", "--scenario", "racetrack", "--out", str(tmp_path / "r")]
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "Traceback" in proc.stderr and "ValueError: an internal failure" in proc.stderr

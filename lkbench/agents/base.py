@@ -18,6 +18,7 @@ import numpy as np
 import yaml
 
 from lkbench.agents.checks import checked
+from lkbench.errors import InputError
 from lkbench.scr import SCRState
 
 #: Called after every training step with the number of steps so far; returning
@@ -54,7 +55,7 @@ def load_hyperparameters(
     known = {f.name for f in dataclasses.fields(schema)}
     unknown = sorted(set(values) - known)
     if unknown:
-        raise ValueError(
+        raise InputError(
             f"unknown hyperparameter(s) {', '.join(unknown)} for {algo}; "
             f"known: {', '.join(sorted(known))}"
         )
@@ -67,7 +68,7 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or not key.strip():
-            raise ValueError(f"--hp takes key=value, got {pair!r}")
+            raise InputError(f"--hp takes key=value, got {pair!r}")
         out[key.strip()] = yaml.safe_load(value)
     return out
 

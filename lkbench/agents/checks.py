@@ -14,6 +14,8 @@ import math
 import typing
 from typing import Any
 
+from lkbench.errors import InputError
+
 #: Inclusive ranges by hyperparameter name (the same meaning in every algorithm).
 RANGES: dict[str, tuple[float, float]] = {
     **dict.fromkeys(
@@ -53,7 +55,7 @@ RANGES: dict[str, tuple[float, float]] = {
 }
 
 
-class BadValue(ValueError):
+class BadValue(InputError):
     """A hyperparameter value of the wrong type or out of its range."""
 
 

@@ -34,6 +34,7 @@ from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import DDACParams, DQNNoReplayParams, DQNParams, SACParams, TD3Params
 from lkbench.agents.tiles import ActionTiles, StateTiles, state_tiles
+from lkbench.errors import InputError
 from lkbench.scr import SCRState
 
 torch.set_num_threads(1)
@@ -69,7 +70,7 @@ def _discrete_env(env: gym.Env, params: Any) -> tuple[gym.Env, ActionTiles, Stat
     """The env a tiled DQN sees: action tiles, and tile-coded inputs if asked for."""
     actions = ActionTiles(params.steer_tiles)
     if params.observation not in ("features", "tiles"):
-        raise ValueError(f"observation must be features or tiles, not {params.observation!r}")
+        raise InputError(f"observation must be features or tiles, not {params.observation!r}")
     states = state_tiles(env, params) if params.observation == "tiles" else None
     wrapped = TiledActions(env, actions)
     if states is not None:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lkbench.errors import InputError
+
 #: Longitudinal tiles: (accel, brake) pairs.
 LONGITUDINAL = {"accel": (1.0, 0.0), "coast": (0.0, 0.0), "brake": (0.0, 1.0)}
 
@@ -26,10 +28,10 @@ class ActionTiles:
 
     def __post_init__(self) -> None:
         if self.steer_tiles < 2:
-            raise ValueError("at least 2 steering tiles are needed")
+            raise InputError("at least 2 steering tiles are needed")
         unknown = set(self.longitudinal) - set(LONGITUDINAL)
         if unknown:
-            raise ValueError(
+            raise InputError(
                 f"unknown longitudinal tiles {sorted(unknown)}; use {list(LONGITUDINAL)}"
             )
         steer = np.linspace(-1.0, 1.0, self.steer_tiles)
@@ -93,7 +95,7 @@ class StateTiles:
     ) -> None:
         unknown = [n for n in inputs if n not in names]
         if unknown:
-            raise ValueError(f"tile inputs {unknown} are not observation entries: {list(names)}")
+            raise InputError(f"tile inputs {unknown} are not observation entries: {list(names)}")
         self._index = np.array([names.index(n) for n in inputs])
         bounds = np.array(list(inputs.values()), dtype=np.float64)
         self._low, self._high = bounds[:, 0], bounds[:, 1]

@@ -17,6 +17,7 @@ from highway_env.vehicle.kinematics import Vehicle
 
 from lkbench.backends.base import ego_reading
 from lkbench.dynamics import VehicleModel, VehicleState
+from lkbench.errors import InputError
 from lkbench.roads import (
     HIGHWAY_ROADS,
     HighwayRoad,
@@ -37,7 +38,7 @@ def build_road(track: TrackSpec) -> HighwayRoad:
         return HIGHWAY_ROADS[track.road](track.lanes)
     if isinstance(track, SegmentTrack):
         return compile_segments(track.segments, track.lanes, track.lane_width)
-    raise ValueError("the highway backend drives <highwayRoad> and <segments> tracks only")
+    raise InputError("the highway backend drives <highwayRoad> and <segments> tracks only")
 
 
 class EgoVehicle(Vehicle):
@@ -129,7 +130,7 @@ class HighwayBackend:
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
         if gui:
-            raise ValueError("the highway backend has no GUI (--gui is for SUMO scenarios)")
+            raise InputError("the highway backend has no GUI (--gui is for SUMO scenarios)")
         self.scenario = scenario
         self.road_def = build_road(scenario.track)
         self.lane_count = self.road_def.lane_count

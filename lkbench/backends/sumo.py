@@ -33,6 +33,7 @@ from traci.constants import VAR_ANGLE, VAR_POSITION
 from lkbench.backends.base import ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
 from lkbench.dynamics import VehicleModel, VehicleState
+from lkbench.errors import InputError
 from lkbench.scenario import Scenario
 from lkbench.scr import EgoReading
 
@@ -60,7 +61,7 @@ class SumoBackend:
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
         if gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-            raise ValueError(
+            raise InputError(
                 "sumo-gui needs a display and there is none (DISPLAY is not set); "
                 "run without --gui, or under a virtual display: xvfb-run -a lkbench ..."
             )

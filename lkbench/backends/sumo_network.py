@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from lkbench.errors import InputError
 from lkbench.scenario import Problem, Scenario, ScenarioError, SegmentTrack, SumoTrack
 from lkbench.segments import Arc, Clothoid, Straight, clothoid_points, trace, turn_sign
 from lkbench.track import Track, offset_polyline, track_from_edges
@@ -176,7 +177,7 @@ def build_network(scenario: Scenario) -> SumoNetwork:
             inputs["connection-files"] = base / track.connections
         loop = track.loop
     else:
-        raise ValueError("the SUMO backend drives <sumo> and <segments> tracks only")
+        raise InputError("the SUMO backend drives <sumo> and <segments> tracks only")
     digest = _digest(
         [p.read_bytes() for p in inputs.values()] + [" ".join(NETCONVERT_OPTIONS).encode()]
     )

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Protocol
 
 from lkbench.bench.cells import LOG
+from lkbench.errors import InputError
 
 _PR_SET_PDEATHSIG = 1
 
@@ -117,7 +118,7 @@ class RayExecutor:
         try:
             import ray
         except ImportError:
-            raise ValueError("the Ray executor needs Ray: pip install 'lkbench[ray]'") from None
+            raise InputError("the Ray executor needs Ray: pip install 'lkbench[ray]'") from None
         self._ray = ray
         ray.init(
             address=address,
@@ -159,8 +160,8 @@ class RayExecutor:
 def make_executor(name: str, workers: int | None, address: str | None) -> Executor:
     if name == "local":
         if address:
-            raise ValueError("--ray-address goes with --executor ray")
+            raise InputError("--ray-address goes with --executor ray")
         return LocalExecutor(workers or os.cpu_count() or 1)
     if name == "ray":
         return RayExecutor(workers, address)
-    raise ValueError(f"unknown executor {name!r}; choose one of local, ray")
+    raise InputError(f"unknown executor {name!r}; choose one of local, ray")

@@ -23,6 +23,7 @@ from typing import Any
 from lkbench.bench.cells import CELL, ERROR, LOG, PROGRESS, Cell, Status, read_record, status
 from lkbench.bench.executors import Executor
 from lkbench.bench.suites import Suite
+from lkbench.errors import InputError
 from lkbench.records import read_json, write_json
 
 #: A failing cell runs once more before it counts as failed.
@@ -31,7 +32,7 @@ POLL_S = 0.25
 LOCK = ".lock"
 
 
-class SuiteLocked(ValueError):
+class SuiteLocked(InputError):
     """Another harness is running the same suite into the same results directory."""
 
 
