@@ -14,6 +14,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
+from lkbench.agents import one_torch_thread
 from lkbench.agents.base import load_hyperparameters
 from lkbench.agents.registry import algorithm
 from lkbench.env import LaneKeepingEnv
@@ -64,6 +65,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--scenario", default="racetrack")
     args = parser.parse_args()
+    one_torch_thread()
     print(f"training steps/s after 500 warm-up steps, {args.steps} timed steps, 1 torch thread")
     print(f"{'algorithm':<10}{'lkbench ' + args.scenario:>22}{'trivial env':>14}{'ratio':>8}")
     for algo in ("dqn", "ddac"):

@@ -312,6 +312,9 @@ def train(
     import shutil
     from pathlib import Path
 
+    from lkbench.agents import one_torch_thread
+
+    one_torch_thread()  # before torch loads
     from lkbench.agents.base import TrainingDiverged, parse_overrides
     from lkbench.train import TrainConfig
     from lkbench.train import train as train_cell
@@ -403,6 +406,9 @@ def evaluate_run(
     """Evaluate a trained agent with deterministic actions on fixed seeds."""
     from pathlib import Path
 
+    from lkbench.agents import one_torch_thread
+
+    one_torch_thread()
     from lkbench.evaluation import evaluate
     from lkbench.train import load_run, make_env
 

@@ -110,6 +110,14 @@ class OpponentSpec:
     placement: str = "random"
     """``random`` (anywhere 15 m or more from the ego) or ``even`` (spread ahead)."""
 
+    def __post_init__(self) -> None:  # what the XSD checks in a file
+        if self.behaviour != "idm":
+            raise InputError(f"opponents behaviour must be 'idm', got {self.behaviour!r}")
+        if self.placement not in ("random", "even"):
+            raise InputError(
+                f"opponents placement must be 'random' or 'even', got {self.placement!r}"
+            )
+
 
 @dataclass(frozen=True)
 class EgoStart:

@@ -14,9 +14,17 @@ from typing import Literal
 
 import numpy as np
 
+from lkbench.errors import InputError
+
 Turn = Literal["left", "right"]
 #: Sampling step (m) of clothoids, for their pose and their highway-env polylines.
 CLOTHOID_STEP = 0.5
+
+
+def _check_turn(turn: str) -> None:
+    """The Python API checks what the XSD checks in a file: a typo must not turn right."""
+    if turn not in ("left", "right"):
+        raise InputError(f"turn must be 'left' or 'right', got {turn!r}")
 
 
 @dataclass(frozen=True)
@@ -34,6 +42,9 @@ class Arc:
     angle: float
     turn: Turn
 
+    def __post_init__(self) -> None:
+        _check_turn(self.turn)
+
 
 @dataclass(frozen=True)
 class Clothoid:
@@ -47,6 +58,9 @@ class Clothoid:
     start_radius: float
     end_radius: float
     turn: Turn
+
+    def __post_init__(self) -> None:
+        _check_turn(self.turn)
 
 
 Segment = Straight | Arc | Clothoid

@@ -296,3 +296,21 @@ def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True)
     assert proc.returncode == 1
     assert "Traceback" in proc.stderr and "ValueError: an internal failure" in proc.stderr
+
+
+def test_importing_lkbench_changes_nothing_of_the_process():
+    """Threads are set where a training process starts, not at import."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os, torch; before = torch.get_num_threads()\n"
+        "import lkbench, lkbench.agents.sb3, lkbench.train, lkbench.bench.worker\n"
+        "assert 'OMP_NUM_THREADS' not in os.environ, 'OMP_NUM_THREADS set at import'\n"
+        "assert torch.get_num_threads() == before, 'torch threads changed at import'\n"
+        "from lkbench.agents import one_torch_thread\n"
+        "one_torch_thread(); assert torch.get_num_threads() == 1\n"
+    )
+    env = {k: v for k, v in __import__("os").environ.items() if k != "OMP_NUM_THREADS"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert proc.returncode == 0, proc.stderr

@@ -124,3 +124,19 @@ def test_save_and_load_a_closed_track(tmp_path):
     original = sc.Scenario("oval-from-code", "highway", track, opponents=sc.OpponentSpec(count=2))
     path = sc.save(original, tmp_path / "oval.xml")
     assert sc.load(path) == original
+
+
+def test_python_api_checks_strings_like_the_schema():
+    import pytest
+
+    from lkbench.scenario import OpponentSpec
+    from lkbench.segments import Arc, Clothoid
+
+    with pytest.raises(ValueError, match="turn must be 'left' or 'right', got 'lft'"):
+        Arc(30.0, 90.0, "lft")
+    with pytest.raises(ValueError, match="turn must be"):
+        Clothoid(20.0, float("inf"), 50.0, "Left")
+    with pytest.raises(ValueError, match="placement must be 'random' or 'even'"):
+        OpponentSpec(2, placement="evenly")
+    with pytest.raises(ValueError, match="behaviour must be 'idm'"):
+        OpponentSpec(2, behaviour="krauss")

@@ -1,11 +1,21 @@
 """The contestants: tile-coded Q-learning (own), and Stable-Baselines3 agents.
 
 Every agent is reached through :data:`lkbench.agents.registry.ALGORITHMS`; torch and
-Stable-Baselines3 are imported only when an SB3 agent is built. One torch thread per
-process: on 2 cores, torch's default threads make two parallel trainings 6.5x slower,
-so OMP_NUM_THREADS defaults to 1 before anything here can load torch.
+Stable-Baselines3 are imported only when an SB3 agent is built. Importing lkbench
+changes nothing of the process: where a training process starts (``lkbench train``,
+a bench cell's worker, the benchmarks) it calls :func:`one_torch_thread`.
 """
 
 import os
+import sys
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+def one_torch_thread() -> None:
+    """One torch thread for this process: on 2 cores, torch's default threads make two
+    parallel trainings 6.5x slower. Call it before torch is imported where possible
+    (OMP_NUM_THREADS only counts then); if torch is already loaded, its pool is set."""
+    os.environ["OMP_NUM_THREADS"] = "1"
+    os.environ["MKL_NUM_THREADS"] = "1"
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)

@@ -14,8 +14,7 @@
   CPU they train about 3x faster than the [400, 300] of the DDPG paper.
 - ``td3``, ``sac``: modern references on the same continuous actions.
 
-torch runs one thread per process (``lkbench.agents`` sets OMP_NUM_THREADS before
-torch loads; ``torch.set_num_threads(1)`` here).
+One torch thread per training process: see :func:`lkbench.agents.one_torch_thread`.
 """
 
 from __future__ import annotations
@@ -25,7 +24,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -36,8 +34,6 @@ from lkbench.agents.params import DDACParams, DQNNoReplayParams, DQNParams, SACP
 from lkbench.agents.tiles import ActionTiles, StateTiles, state_tiles
 from lkbench.errors import InputError
 from lkbench.scr import SCRState
-
-torch.set_num_threads(1)
 
 MODEL_FILE = "model.zip"
 

@@ -8,19 +8,13 @@ deleted first), trains, evaluates with the one evaluation protocol, and writes
 
 from __future__ import annotations
 
-import os
-
-# One thread per worker process, before anything can load torch (on 2 cores the
-# default threads make two parallel trainings 6.5x slower).
-os.environ["OMP_NUM_THREADS"] = "1"
-os.environ["MKL_NUM_THREADS"] = "1"
-
 import shutil
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from lkbench.agents import one_torch_thread
 from lkbench.bench.cells import CELL, PROGRESS, RECORD
 from lkbench.records import read_json, write_json
 
@@ -30,13 +24,11 @@ PROGRESS_INTERVAL_S = 1.0
 
 def run_cell(cell_dir: Path) -> dict[str, Any]:
     """Train and evaluate the cell described by ``cell_dir/cell.json``; return its record."""
-    import torch
-
+    one_torch_thread()  # before torch loads (train imports it)
     from lkbench.evaluation import evaluate
     from lkbench.runinfo import run_info
     from lkbench.train import Convergence, TrainConfig, load_run, make_env, train
 
-    torch.set_num_threads(1)
     cell = read_json(cell_dir / CELL)
     for partial in ("run", "eval", RECORD, PROGRESS):
         target = cell_dir / partial
