@@ -1,7 +1,7 @@
 # Targets are the commands the README names; each one works on a fresh clone.
 PYTHON ?= python
 
-.PHONY: install test lint format bench drive
+.PHONY: install test lint format bench drive leaderboards
 
 install:            ## install lkbench and its test tools (editable)
 	$(PYTHON) -m pip install -e ".[test,ray]"
@@ -22,3 +22,6 @@ bench:              ## env speed against highway-env, measured in one process
 
 drive:              ## one episode of the reference driver on the default scenario
 	lkbench drive racetrack
+
+leaderboards:       ## regenerate the published leaderboards from the committed records
+	lkbench leaderboard --results results --out leaderboards

@@ -33,6 +33,10 @@ console = Console()
 errors = Console(stderr=True)
 
 INPUT_ERROR = 2
+#: Where a user's own runs go by default: apart from the project's published records
+#: (results/, leaderboards/), so that they never mix.
+RUNS_RESULTS = "runs/results"
+RUNS_LEADERBOARDS = "runs/leaderboards"
 
 ScenarioArg = Annotated[
     str,
@@ -484,7 +488,13 @@ def bench(
     ray_address: Annotated[
         str | None, typer.Option(help="An existing Ray cluster (default: a local Ray).")
     ] = None,
-    results: Annotated[str, typer.Option(help="Results directory.")] = "results",
+    results: Annotated[
+        str,
+        typer.Option(
+            help="Results directory (the project's published runs are in results/: "
+            "--results results continues them)."
+        ),
+    ] = RUNS_RESULTS,
     dry_run: Annotated[
         bool, typer.Option(help="Print the grid and the estimated time; run nothing.")
     ] = False,
@@ -578,8 +588,15 @@ def _print_grid(cells, directory, workers: int) -> None:
 
 @app.command()
 def leaderboard(
-    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
-    out: Annotated[str, typer.Option(help="Where to write the leaderboards.")] = "leaderboards",
+    results: Annotated[
+        str, typer.Option(help="Results directory of lkbench bench.")
+    ] = RUNS_RESULTS,
+    out: Annotated[
+        str,
+        typer.Option(
+            help="Where to write (the published ones: --results results --out leaderboards)."
+        ),
+    ] = RUNS_LEADERBOARDS,
 ) -> None:
     """Aggregate every suite's finished cells into <suite>.csv, <suite>.md, figures and
     index.html (the only writer of these files; cell records are only read)."""
@@ -599,7 +616,9 @@ def leaderboard(
 
 @app.command()
 def claims(
-    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
+    results: Annotated[
+        str, typer.Option(help="Results directory of lkbench bench.")
+    ] = RUNS_RESULTS,
     suite: Annotated[str | None, typer.Option(help="Only this suite.")] = None,
 ) -> None:
     """The paper's claims with their measured comparisons and computed verdicts."""
@@ -666,8 +685,10 @@ def plot_trajectory(
 
 @plot_app.command("figures")
 def plot_figures(
-    results: Annotated[str, typer.Option(help="Results directory of lkbench bench.")] = "results",
-    out: Annotated[str, typer.Option(help="Where to write the PNGs.")] = "figures",
+    results: Annotated[
+        str, typer.Option(help="Results directory of lkbench bench.")
+    ] = RUNS_RESULTS,
+    out: Annotated[str, typer.Option(help="Where to write the PNGs.")] = "runs/figures",
 ) -> None:
     """The paper's figures, redrawn, for every suite: paths through the tightest curve
     (its Fig. 2), episodes to converge per scheme (Fig. 3), learning curves."""
