@@ -362,7 +362,8 @@ def _default_attributes(tag: str) -> dict[str, str]:
 
 def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
     """Lane count and lap length (m) of the track axis, each None while it needs a
-    simulator to know (SUMO networks); a highway-env road is built once for both."""
+    simulator to know (a SUMO network's length needs netconvert; its lanes are read
+    from the edges file); a highway-env road is built once for both."""
     from lkbench.segments import axis_length
 
     track = scenario.track
@@ -373,7 +374,25 @@ def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
 
         road = HIGHWAY_ROADS[track.road](track.lanes)
         return road.lane_count, track_from_road(road).track.length
-    return None, None
+    return _sumo_loop_lanes(scenario, track), None
+
+
+def _sumo_loop_lanes(scenario: Scenario, track: SumoTrack) -> int | None:
+    """The fewest lanes of the loop's edges, read from the plain-XML edges file (SUMO's
+    default is 1 lane); None when an edge takes its lanes from a type file or the file
+    cannot be read (the network's build reports that)."""
+    try:
+        root = etree.parse(str(scenario.directory / track.edges), _safe_parser()).getroot()
+    except (OSError, etree.XMLSyntaxError):
+        return None
+    edges = {e.get("id"): e for e in root.iter("edge")}
+    lanes = []
+    for edge_id in track.loop:
+        edge = edges.get(edge_id)
+        if edge is None or (edge.get("type") and edge.get("numLanes") is None):
+            return None
+        lanes.append(int(edge.get("numLanes", "1")))
+    return min(lanes) if lanes else None
 
 
 def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> list[Problem]:

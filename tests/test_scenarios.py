@@ -43,6 +43,7 @@ EXPECTED = {
     "beams-out-of-range.xml": [(6, "angle 18 is 200 degrees, outside SCR's [-180, 180]")],
     "beams-count.xml": [(8, "SCR has 19 rangefinders, got 7 angles")],
     "beams-nan.xml": [(6, "angle 9 is nan: rangefinder angles must be finite")],
+    "sumo-ego-lane.xml": [(6, "ego lane 2 does not exist: the road has lanes 0..1")],
 }
 
 
