@@ -10,6 +10,7 @@ import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -189,6 +190,7 @@ def scenario_render(
 
     with user_errors():
         sc = load(scenario)
+        _writable(Path(out))
         path = render_scenario(sc, out, seed=seed)
     console.print(f"wrote {path}")
 
@@ -314,7 +316,6 @@ def train(
     An existing non-empty --out is refused (a run directory never mixes two runs)
     unless --force deletes it first."""
     import shutil
-    from pathlib import Path
 
     from lkbench.agents import one_torch_thread
 
@@ -337,6 +338,7 @@ def train(
         else:
             target.unlink()
     with user_errors():
+        _writable(target / "config.json")
         config = TrainConfig(
             algo=algo,
             scenario=scenario,
@@ -408,7 +410,6 @@ def evaluate_run(
     ] = None,
 ) -> None:
     """Evaluate a trained agent with deterministic actions on fixed seeds."""
-    from pathlib import Path
 
     from lkbench.agents import one_torch_thread
 
@@ -428,6 +429,8 @@ def evaluate_run(
                 f"{scenario} observes {env.features.name}, the agent {cfg['features']}"
             )
     target = Path(out) if out else run if scenario is None else run / f"eval-{env.scenario.name}"
+    with user_errors():
+        _writable(target / "eval.json")
     result = evaluate(env, agent, episodes=episodes, out=target)
     m = result["mean"]
     console.print(
@@ -509,7 +512,6 @@ def bench(
     130 when interrupted (Ctrl-C; the command to resume is printed).
     """
     import os
-    from pathlib import Path
 
     from lkbench.bench.cells import expand
     from lkbench.bench.display import BenchDisplay, markdown_table, summary_table
@@ -600,7 +602,6 @@ def leaderboard(
 ) -> None:
     """Aggregate every suite's finished cells into <suite>.csv, <suite>.md, figures and
     index.html (the only writer of these files; cell records are only read)."""
-    from pathlib import Path
 
     from lkbench.publish import suite_directories, write_leaderboards
 
@@ -622,7 +623,6 @@ def claims(
     suite: Annotated[str | None, typer.Option(help="Only this suite.")] = None,
 ) -> None:
     """The paper's claims with their measured comparisons and computed verdicts."""
-    from pathlib import Path
 
     from lkbench.claims import evaluate_claims
     from lkbench.leaderboard import load_suite_results
@@ -654,7 +654,6 @@ def plot_trajectory(
     out: Annotated[str | None, typer.Option("-o", "--out", help="PNG file.")] = None,
 ) -> None:
     """Draw the evaluation's trajectory.csv on the track, coloured by steering."""
-    from pathlib import Path
 
     from lkbench.figures import trajectory_figure
     from lkbench.records import read_json
@@ -692,7 +691,6 @@ def plot_figures(
 ) -> None:
     """The paper's figures, redrawn, for every suite: paths through the tightest curve
     (its Fig. 2), episodes to converge per scheme (Fig. 3), learning curves."""
-    from pathlib import Path
 
     from lkbench.figures import convergence_figure, learning_figure, paths_figure
     from lkbench.leaderboard import aggregate, load_suite_results
@@ -717,11 +715,16 @@ def plot_figures(
 
 
 def _writable(path) -> None:
-    """Create a file's folder; a place that cannot be written is a ValueError."""
+    """Create a file's folder (as a user expects of -o a/b.png) and check that it can
+    be written, before any work: a place that cannot is an InputError."""
+    import os
+
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise InputError(f"{path}: cannot write there ({err.strerror})") from None
+    if not os.access(path.parent, os.W_OK) or (path.exists() and path.is_dir()):
+        raise InputError(f"{path}: cannot write there")
 
 
 def _training_progress() -> Progress:

@@ -9,6 +9,7 @@ step and ``info["termination"]`` names the cause of the episode's end (None befo
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, ClassVar
@@ -77,6 +78,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             self.features.low, self.features.high, dtype=np.float32
         )
         self._steps = 0
+        self._warned_clip = False
         self.state: SCRState | None = None
 
     def reset(
@@ -90,7 +92,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.features.encode(self.state), {"scr": self.state, "termination": None}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        steer, accel, brake = _controls(action, self._steps)
+        steer, accel, brake = self._inside_the_action_space(_controls(action, self._steps))
         self.backend.step(steer, accel, brake, abs(self.state.trackPos) > 1.0)
         self._steps += 1
         state = self.adapter.read(
@@ -110,6 +112,22 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             cause = TIME_LIMIT
         info = {"scr": state, "termination": cause}
         return self.features.encode(state), float(reward), terminated, truncated, info
+
+    def _inside_the_action_space(self, controls: tuple[float, float, float]):
+        """Clip an action outside Box([-1, 0, 0], [1, 1, 1]) into it, with one warning
+        per env (SCR's server clips too; a warning every step would drown a log)."""
+        clipped = tuple(
+            min(max(v, float(lo)), float(hi))
+            for v, lo, hi in zip(controls, ACTION_LOW, ACTION_HIGH, strict=True)
+        )
+        if clipped != controls and not self._warned_clip:
+            self._warned_clip = True
+            warnings.warn(
+                f"action {list(controls)} is outside the action space "
+                f"[{ACTION_LOW.tolist()}, {ACTION_HIGH.tolist()}]; clipped (warned once)",
+                stacklevel=3,
+            )
+        return clipped
 
     def close(self) -> None:
         self.backend.close()

@@ -166,3 +166,16 @@ def test_info_carries_scr_state_every_step():
     assert st.speedX > 0
     assert info["termination"] is None
     assert "trackPos" in st.as_dict()
+
+
+def test_an_action_outside_the_space_is_clipped_with_one_warning():
+    clipped_env, reference = LaneKeepingEnv("racetrack"), LaneKeepingEnv("racetrack")
+    clipped_env.reset(seed=0)
+    reference.reset(seed=0)
+    with pytest.warns(UserWarning, match="outside the action space") as caught:
+        for _ in range(3):
+            got = clipped_env.step(np.array([5.0, 3.0, -1.0]))[0]
+    assert len(caught) == 1  # once per env, not every step
+    for _ in range(3):
+        want = reference.step(np.array([1.0, 1.0, 0.0], dtype=np.float32))[0]
+    np.testing.assert_array_equal(got, want)
