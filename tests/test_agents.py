@@ -314,3 +314,20 @@ def test_importing_lkbench_changes_nothing_of_the_process():
     env = {k: v for k, v in __import__("os").environ.items() if k != "OMP_NUM_THREADS"}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_outputs_that_cannot_be_written_are_one_line_exit_2(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    cases = [
+        ("train", "--algo", "qlearn", "--scenario", "racetrack", "--out", str(blocker / "run"),
+         "--steps", "10"),
+        ("scenario", "render", "hairpin", "-o", str(blocker / "x.png")),
+    ]  # fmt: skip
+    for args in cases:
+        proc = run_cli(*args)
+        assert proc.returncode == 2, args
+        assert proc.stderr.count("\n") == 1 and "cannot write there" in proc.stderr
+    made = run_cli("scenario", "render", "hairpin", "-o", str(tmp_path / "new" / "dir" / "h.png"))
+    assert made.returncode == 0, made.stderr
+    assert (tmp_path / "new" / "dir" / "h.png").is_file()
