@@ -338,7 +338,7 @@ def train(
         else:
             target.unlink()
     with user_errors():
-        _writable(target / "config.json")
+        _can_create(target / "config.json")
         config = TrainConfig(
             algo=algo,
             scenario=scenario,
@@ -712,6 +712,21 @@ def plot_figures(
         ):
             if path is not None:
                 console.print(f"wrote {path}", soft_wrap=True)
+
+
+def _can_create(path: Path) -> None:
+    """Check, creating nothing, that ``path`` could be made: its nearest existing
+    ancestor is a writable directory (a run directory is made only once the inputs
+    are known to be good, so a mistake leaves nothing behind)."""
+    import os
+
+    ancestor = path
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(f"{path}: cannot write there ({ancestor} is not a directory)")
+    if not os.access(ancestor, os.W_OK):
+        raise InputError(f"{path}: cannot write there ({ancestor} is not writable)")
 
 
 def _writable(path) -> None:
