@@ -135,3 +135,20 @@ def test_show_and_render_from_the_cli(tmp_path):
     drawn = run_cli("scenario", "render", "hairpin", "-o", str(png), timeout=120)
     assert drawn.returncode == 0, drawn.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _format_page_examples() -> list[str]:
+    page = (Path(__file__).parent.parent / "docs" / "scenario-format.md").read_text()
+    return [block.split("```")[0].strip() for block in page.split("```xml")[1:]]
+
+
+@pytest.mark.parametrize("example", _format_page_examples())
+def test_every_xml_example_of_the_format_page_validates(example):
+    """What the page shows is what the schema and the checks accept."""
+    if example.startswith("<track>"):  # a fragment: the track element of a scenario
+        backend = "sumo" if "<sumo " in example else "highway"
+        example = f'<scenario version="1" name="example" backend="{backend}">{example}</scenario>'
+        # A <sumo> track's files are not beside this example: check the schema only.
+        sc.parse(example.encode(), "example.xml", check=backend != "sumo")
+    else:
+        sc.parse(example.encode(), "example.xml")
