@@ -28,6 +28,8 @@ from lkbench.termination import termination as termination_scheme
 
 ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
 ACTION_HIGH = np.array([1.0, 1.0, 1.0], dtype=np.float32)
+#: The same bounds as Python floats, for the per-step clip (no numpy scalars in step).
+_BOUNDS = tuple(zip(ACTION_LOW.tolist(), ACTION_HIGH.tolist(), strict=True))
 
 
 class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -116,10 +118,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
     def _inside_the_action_space(self, controls: tuple[float, float, float]):
         """Clip an action outside Box([-1, 0, 0], [1, 1, 1]) into it, with one warning
         per env (SCR's server clips too; a warning every step would drown a log)."""
-        clipped = tuple(
-            min(max(v, float(lo)), float(hi))
-            for v, lo, hi in zip(controls, ACTION_LOW, ACTION_HIGH, strict=True)
-        )
+        clipped = tuple(min(max(v, lo), hi) for v, (lo, hi) in zip(controls, _BOUNDS, strict=True))
         if clipped != controls and not self._warned_clip:
             self._warned_clip = True
             warnings.warn(
