@@ -6,7 +6,7 @@ Importing lkbench registers one gymnasium id per bundled scenario,
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 #: Version suffix of every registered id; bump on any change of dynamics,
 #: reward or observation.

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from lkbench.errors import InputError
-from lkbench.leaderboard import Run
+from lkbench.leaderboard import Run, contestant
 from lkbench.records import write_atomic
 from lkbench.stats import stratified_bootstrap_ci
 
@@ -173,7 +173,7 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
     if not rows:
         return None
     scenarios = sorted({(r["scenario"], r["reward"]) for r in rows})
-    algos = sorted({r["algorithm"] for r in rows})
+    algos = sorted({contestant(r["algorithm"], r["overrides"]) for r in rows})
     plt = _pyplot()
     fig, axes = plt.subplots(
         len(scenarios), 1, figsize=(11, 4.2 * len(scenarios)), dpi=100, squeeze=False
@@ -188,7 +188,12 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                     (
                         r
                         for r in rows
-                        if (r["scenario"], r["reward"], r["algorithm"], r["termination"])
+                        if (
+                            r["scenario"],
+                            r["reward"],
+                            contestant(r["algorithm"], r["overrides"]),
+                            r["termination"],
+                        )
                         == (scenario, reward, algo, scheme)
                     ),
                     None,
@@ -220,7 +225,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         if run.termination != "none":
             continue
         rows = _read_csv(run.directory / "run" / "episodes.csv")
-        curves[(run.scenario, run.reward)][run.algo].append(
+        curves[(run.scenario, run.reward)][run.contestant].append(
             np.array([float(r["laps"]) for r in rows])
         )
     if not curves:

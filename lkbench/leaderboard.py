@@ -1,7 +1,10 @@
 """Cell records -> leaderboard rows -> ``<suite>.csv`` and ``<suite>.md``.
 
-One row per (scenario, backend, algorithm, termination scheme, reward), over the
-suite's seeds. Columns (fixed; ``COLUMNS`` is their order):
+One row per (scenario, backend, algorithm, termination scheme, reward, hyperparameter
+overrides), over the suite's seeds. Columns (fixed; ``COLUMNS`` is their order):
+
+- ``overrides``: the suite's hyperparameter overrides of the row's cells
+  (``key=value; ...``), ``-`` for none: a sweep's variants are rows of their own;
 
 - ``seeds``, ``converged`` (seeds that reached the learned laps in one training
   episode), ``converged_share``, ``censored`` (seeds that did not);
@@ -28,6 +31,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -48,7 +52,7 @@ EVAL_METRICS = (
     "steer_rate_straight", "steer_rate_curve",
 )  # fmt: skip
 COLUMNS = (
-    "scenario", "backend", "algorithm", "termination", "reward", "seeds", "converged",
+    "scenario", "backend", "algorithm", "termination", "reward", "overrides", "seeds", "converged",
     "converged_share", "censored", "episodes_iqm", "episodes_ci_low", "episodes_ci_high",
     "steps_iqm", "steps_ci_low", "steps_ci_high", "budget_steps", "wall_time_s",
     *(f"eval_{m}" for m in EVAL_METRICS),
@@ -64,6 +68,8 @@ class Run:
     algo: str
     termination: str
     reward: str
+    overrides: str
+    """The suite's hyperparameter overrides of this cell, ``key=value; ...`` or ``-``."""
     seed: int
     converged: bool
     episodes: int
@@ -76,8 +82,26 @@ class Run:
     directory: Path
 
     @property
-    def key(self) -> tuple[str, str, str, str, str]:
-        return (self.scenario, self.backend, self.algo, self.termination, self.reward)
+    def key(self) -> tuple[str, str, str, str, str, str]:
+        return (
+            self.scenario, self.backend, self.algo, self.termination, self.reward, self.overrides
+        )  # fmt: skip
+
+    @property
+    def contestant(self) -> str:
+        """The algorithm, with its overrides when a sweep gave it any."""
+        return contestant(self.algo, self.overrides)
+
+
+def contestant(algo: str, overrides: str) -> str:
+    return algo if overrides == "-" else f"{algo} [{overrides}]"
+
+
+def overrides_label(hp: dict[str, Any]) -> str:
+    """``key=value; ...`` in key order (JSON values), ``-`` when there are none."""
+    if not hp:
+        return "-"
+    return "; ".join(f"{k}={json.dumps(v, sort_keys=True)}" for k, v in sorted(hp.items()))
 
 
 @dataclass
@@ -118,6 +142,7 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
         algo=s["algo"],
         termination=s["termination"],
         reward=cell["reward"],
+        overrides=overrides_label(cell["hp"]),
         seed=s["seed"],
         converged=converged,
         episodes=s["converged_episode"] + 1 if converged else s["episodes"],
@@ -163,7 +188,7 @@ def _iqm_or_none(values: Iterable[float | None]) -> float | None:
 
 
 def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
-    """One leaderboard row per (scenario, backend, algorithm, scheme, reward)."""
+    """One leaderboard row per (scenario, backend, algorithm, scheme, reward, overrides)."""
     groups: dict[tuple, list[Run]] = defaultdict(list)
     for run in runs:
         groups[run.key].append(run)
@@ -173,7 +198,7 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
         converged = sum(r.converged for r in group)
         episodes = stratified_bootstrap_ci([[r.episodes for r in group]])
         steps = stratified_bootstrap_ci([[r.steps for r in group]])
-        row: dict[str, Any] = dict(zip(COLUMNS[:5], key, strict=True))
+        row: dict[str, Any] = dict(zip(COLUMNS[:6], key, strict=True))
         row.update(
             seeds=len(group),
             converged=converged,
@@ -221,6 +246,7 @@ def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
                 algorithm=f"{driver} (scripted)",
                 termination="none",
                 reward="-",
+                overrides="-",
             )
             for metric in EVAL_METRICS:
                 row[f"eval_{metric}"] = evaluation[metric]
@@ -276,7 +302,8 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
         converged = "-" if r["seeds"] is None else f"{r['converged']}/{r['seeds']}"
         off = "-" if r["eval_off_track_share"] is None else f"{r['eval_off_track_share']:.1%}"
         lines.append(
-            f"| {r['scenario']} ({r['backend']}) | {r['algorithm']} | {r['termination']} | "
+            f"| {r['scenario']} ({r['backend']}) | {contestant(r['algorithm'], r['overrides'])} | "
+            f"{r['termination']} | "
             f"{r['reward']} | {converged} | {_interval(r, 'episodes')} | "
             f"{_interval(r, 'steps', 0)} | {_fmt(r['eval_laps'])} | "
             f"{_fmt(r['eval_lap_time_s'])} | {_fmt(r['eval_mean_abs_track_pos'], 3)} | {off} | "

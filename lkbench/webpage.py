@@ -51,7 +51,8 @@ document.querySelectorAll('th').forEach(th => th.addEventListener('click', () =>
 
 TABLE_COLUMNS = (
     ("scenario", "scenario"), ("backend", "backend"), ("algorithm", "algorithm"),
-    ("termination", "termination"), ("reward", "reward"), ("seeds", "seeds"),
+    ("termination", "termination"), ("reward", "reward"), ("overrides", "overrides"),
+    ("seeds", "seeds"),
     ("converged", "converged"), ("censored", "censored"), ("episodes_iqm", "episodes (IQM)"),
     ("episodes_ci_low", "CI low"), ("episodes_ci_high", "CI high"),
     ("steps_iqm", "steps (IQM)"), ("wall_time_s", "wall time (s)"), ("eval_laps", "eval laps"),

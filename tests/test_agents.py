@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from lkbench.agents.registry import ALGORITHMS
 from lkbench.agents.tiles import ActionTiles, TileCoder
 from lkbench.evaluation import evaluate
 from lkbench.scr import SENSOR_CONVENTION
+from lkbench.records import read_json, write_json
 from lkbench.testing import run_cli
 from lkbench.train import TrainConfig, load_run, make_env, train
 
@@ -139,16 +141,39 @@ def test_same_seed_same_episodes(tmp_path, algo):
 
 
 @pytest.mark.parametrize("algo", sorted(ALGORITHMS))
-def test_saved_model_reloads_and_evaluates_to_the_same_numbers(tmp_path, algo):
-    run = tmp_path / algo
-    summary = train(_tiny_config(algo, run))
-    assert summary["episodes"] >= 1
-    assert (run / summary["model"]).is_file()
-    cfg, agent = load_run(run)
-    first = evaluate(make_env(cfg), agent, episodes=1)
-    cfg, again = load_run(run)
-    second = evaluate(make_env(cfg), again, episodes=1)
-    assert first["per_episode"] == second["per_episode"]
+def test_a_reloaded_agent_acts_as_the_trained_one(tmp_path, algo):
+    """The saved agent, reloaded the way ``lkbench eval`` does (hyperparameters back from
+    config.json, keys sorted), picks the trained agent's action on every observation of
+    a rollout: a loader that dropped the weights or coded states differently fails."""
+    cfg = _tiny_config(algo, tmp_path / "unused")
+    env = make_env(cfg)
+    spec = ALGORITHMS[algo]
+    params = load_hyperparameters(algo, env.scenario.name, TINY[algo], spec.params)
+    trained = spec.make(env, params, 3, None)
+    trained.learn(3000, lambda step: True)
+    trained.save(tmp_path)
+    write_json(tmp_path / "hp.json", dataclasses.asdict(params))
+    reloaded = spec.load(tmp_path, make_env(cfg), spec.params(**read_json(tmp_path / "hp.json")))
+    observations = _rollout_observations(make_env(cfg), trained)
+    actions = np.array([trained.act(obs) for obs in observations])
+    assert len(np.unique(actions, axis=0)) > 1, "the trained agent must act on its state"
+    np.testing.assert_array_equal(actions, [reloaded.act(obs) for obs in observations])
+
+
+def _rollout_observations(env, agent, steps: int = 120) -> list[np.ndarray]:
+    """Observations of an episode driven by ``agent`` with every 4th action random, so
+    that they cover more than the greedy path."""
+    rng = np.random.default_rng(0)
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=11)
+    seen = [obs]
+    for step in range(steps):
+        action = env.action_space.sample() if step % 4 == 0 else agent.act(obs)
+        obs, _, terminated, truncated, _ = env.step(np.asarray(action, dtype=np.float32))
+        seen.append(obs)
+        if terminated or truncated:
+            obs, _ = env.reset(seed=int(rng.integers(1000)))
+    return seen
 
 
 @pytest.mark.parametrize("algo", sorted(ALGORITHMS))

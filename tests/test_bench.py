@@ -97,6 +97,39 @@ def test_suite_hyperparameters_are_checked_like_hp(tmp_path):
     ]
 
 
+def test_a_list_of_override_sets_is_a_grid_dimension_of_its_algorithm(tmp_path):
+    sweep = _write(
+        tmp_path / "sweep.yml",
+        "algorithms: [qlearn, ddac]\nterminations: [none]\nscenarios: [racetrack]\n"
+        "seeds: [0, 1]\nhyperparameters:\n  qlearn: [{alpha: 0.2}, {alpha: 0.1, gamma: 0.99}]\n",
+    )
+    suite = load_suite(sweep)
+    cells = expand(suite)
+    assert suite.size == len(cells) == 6  # qlearn: 2 sets x 2 seeds; ddac: its YAML x 2 seeds
+    assert sorted(str(c.hp) for c in cells if c.algo == "qlearn") == [
+        "{'alpha': 0.1, 'gamma': 0.99}", "{'alpha': 0.1, 'gamma': 0.99}",
+        "{'alpha': 0.2}", "{'alpha': 0.2}",
+    ]  # fmt: skip
+    assert len({c.cell_id for c in cells}) == 6
+    bad = _write(
+        tmp_path / "bad.yml",
+        sweep.read_text().replace(
+            "[{alpha: 0.2}, {alpha: 0.1, gamma: 0.99}]", "[{alpha: 0.2}, {alpha: 0.2}, 3]"
+        ),
+    )
+    with pytest.raises(SuiteError) as info:
+        load_suite(bad)
+    assert [str(p) for p in info.value.problems] == [
+        f"{bad}:5: hyperparameters.qlearn must map names to values, or list such mappings"
+    ]
+    twice = _write(
+        tmp_path / "twice.yml",
+        sweep.read_text().replace("{alpha: 0.1, gamma: 0.99}", "{alpha: 0.2}"),
+    )
+    with pytest.raises(SuiteError, match="lists an override set twice"):
+        load_suite(twice)
+
+
 def test_cell_identity_follows_the_resolved_configuration(tmp_path):
     base = "algorithms: [ddac]\nterminations: [none]\nscenarios: [racetrack]\nseeds: [0]\n"
     a = expand(load_suite(_write(tmp_path / "a.yml", base)))[0]

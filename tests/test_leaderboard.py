@@ -83,7 +83,7 @@ def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) ->
         "laps": 3.0, "lap_time_s": 60.0, "mean_abs_track_pos": 0.1, "off_track_share": 0.0,
         "collisions_per_km": 0.0, "steer_rate_straight": 0.1, "steer_rate_curve": 0.3,
     } | evaluation  # fmt: skip
-    return Run("oval", "highway", algo, termination, "progress", seed, True, episodes,
+    return Run("oval", "highway", algo, termination, "progress", "-", seed, True, episodes,
                episodes * 100, 10_000, 1.0, metrics, Path("."))  # fmt: skip
 
 

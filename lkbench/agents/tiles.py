@@ -83,7 +83,13 @@ class TileCoder:
 
 class StateTiles:
     """The tile coding of named observation entries: ``inputs`` maps each entry of the
-    env's feature set to its [low, high]; values are clipped into that box."""
+    env's feature set to its [low, high]; values are clipped into that box.
+
+    The entries are coded in the observation's order, never in the mapping's: a run's
+    hyperparameters come back from ``config.json`` with their keys sorted, and a coder
+    that followed the mapping's order would hash every state of a reloaded agent to
+    other tiles than the ones it was trained on.
+    """
 
     def __init__(
         self,
@@ -96,8 +102,9 @@ class StateTiles:
         unknown = [n for n in inputs if n not in names]
         if unknown:
             raise InputError(f"tile inputs {unknown} are not observation entries: {list(names)}")
-        self._index = np.array([names.index(n) for n in inputs])
-        bounds = np.array(list(inputs.values()), dtype=np.float64)
+        ordered = sorted(inputs, key=names.index)
+        self._index = np.array([names.index(n) for n in ordered])
+        bounds = np.array([inputs[n] for n in ordered], dtype=np.float64)
         self._low, self._high = bounds[:, 0], bounds[:, 1]
         self.coder = TileCoder(self._low, self._high, tiles, tilings, size)
         self.size = size

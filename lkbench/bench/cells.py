@@ -30,6 +30,7 @@ from typing import Any
 from lkbench import __version__
 from lkbench.bench.suites import Suite, estimate_cell_seconds
 from lkbench.records import read_json
+from lkbench.scenario import Scenario
 from lkbench.scenario import load as load_scenario
 from lkbench.scr import SENSOR_CONVENTION
 
@@ -83,39 +84,51 @@ class Cell:
 
 
 def expand(suite: Suite) -> list[Cell]:
-    """The suite's grid, in a stable order (scenario, reward, algorithm, scheme, seed)."""
-    from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.registry import algorithm
+    """The suite's grid, in a stable order (scenario, reward, algorithm, override set,
+    scheme, seed)."""
     from lkbench.rewards import DEFAULT_REWARD
 
     cells = []
     for scenario in suite.scenarios:
         sc = load_scenario(scenario)
         scenario_sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
-        for reward, algo in itertools.product(suite.rewards or (DEFAULT_REWARD,), suite.algorithms):
-            hp = suite.hyperparameters.get(algo, {})
-            params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
-            for termination, seed in itertools.product(suite.terminations, suite.seeds):
-                config = {
-                    "algo": algo,
-                    "scenario": scenario,
-                    "termination": termination,
-                    "seed": seed,
-                    "steps": suite.steps.get(algo, params.total_steps),
-                    "reward": reward,
-                    "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
-                    "learned_laps": suite.learned_laps or sc.episode.learned_laps,
-                    "eval_episodes": suite.eval_episodes,
-                    "hp": hp,
-                }
-                identity = config | {
-                    "scenario": sc.name,
-                    "scenario_sha256": scenario_sha,
-                    "hyperparameters": dataclasses.asdict(params),
-                    "lkbench": __version__,
-                    "sensor_convention": SENSOR_CONVENTION,
-                }
-                cells.append(Cell(suite=suite.name, identity=identity, **config))
+        rewards = suite.rewards or (DEFAULT_REWARD,)
+        for reward, algo in itertools.product(rewards, suite.algorithms):
+            for hp in suite.override_sets(algo):
+                cells.extend(_cells_of(suite, sc, scenario, scenario_sha, reward, algo, hp))
+    return cells
+
+
+def _cells_of(
+    suite: Suite, sc: Scenario, scenario: str, scenario_sha: str, reward: str, algo: str, hp: dict
+) -> list[Cell]:
+    """The cells of one (scenario, reward, algorithm, override set): scheme x seed."""
+    from lkbench.agents.base import load_hyperparameters
+    from lkbench.agents.registry import algorithm
+
+    cells = []
+    params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
+    for termination, seed in itertools.product(suite.terminations, suite.seeds):
+        config = {
+            "algo": algo,
+            "scenario": scenario,
+            "termination": termination,
+            "seed": seed,
+            "steps": suite.steps.get(algo, params.total_steps),
+            "reward": reward,
+            "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
+            "learned_laps": suite.learned_laps or sc.episode.learned_laps,
+            "eval_episodes": suite.eval_episodes,
+            "hp": hp,
+        }
+        identity = config | {
+            "scenario": sc.name,
+            "scenario_sha256": scenario_sha,
+            "hyperparameters": dataclasses.asdict(params),
+            "lkbench": __version__,
+            "sensor_convention": SENSOR_CONVENTION,
+        }
+        cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
 
 

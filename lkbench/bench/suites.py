@@ -12,12 +12,15 @@ file and line):
 ``reward``           reward name, or a list of them (a grid dimension, for reward
                      sweeps); default: the env's default
 ``steps``            mapping algorithm -> training budget in env steps (default: its YAML)
-``hyperparameters``  mapping algorithm -> overrides, as ``--hp`` (optional)
+``hyperparameters``  mapping algorithm -> overrides, as ``--hp`` (optional), or a list
+                     of override sets: one cell per set (a grid dimension of that
+                     algorithm, for hyperparameter sweeps)
 ``max_episode_steps`` training and evaluation episode cap (default: the scenario's)
 ``learned_laps``     laps in one training episode that count as learned (default: scenario's)
 ``eval_episodes``    evaluation episodes per cell (default 3)
 
-The grid is the product algorithms x terminations x scenarios x seeds (x rewards).
+The grid is the product algorithms x terminations x scenarios x seeds (x rewards, x
+each algorithm's override sets).
 """
 
 from __future__ import annotations
@@ -66,7 +69,8 @@ class Suite:
     rewards: tuple[str, ...] = ()
     """Empty: the env's default reward."""
     steps: dict[str, int] = field(default_factory=dict)
-    hyperparameters: dict[str, dict[str, Any]] = field(default_factory=dict)
+    hyperparameters: dict[str, tuple[dict[str, Any], ...]] = field(default_factory=dict)
+    """Each algorithm's override sets (one cell each); absent: its YAML as it is."""
     max_episode_steps: int | None = None
     learned_laps: int | None = None
     eval_episodes: int = 3
@@ -74,8 +78,12 @@ class Suite:
 
     @property
     def size(self) -> int:
-        grid = len(self.algorithms) * len(self.terminations) * len(self.scenarios)
+        variants = sum(len(self.override_sets(a)) for a in self.algorithms)
+        grid = variants * len(self.terminations) * len(self.scenarios)
         return grid * len(self.seeds) * max(1, len(self.rewards))
+
+    def override_sets(self, algo: str) -> tuple[dict[str, Any], ...]:
+        return self.hyperparameters.get(algo, ({},))
 
 
 _LIST_KEYS = ("algorithms", "terminations", "scenarios", "seeds")
@@ -150,7 +158,10 @@ def load_suite(name_or_path: str | Path) -> Suite:
         description=str(values.get("description") or ""),
         rewards=_as_tuple(values.get("reward")),
         steps=dict(values.get("steps") or {}),
-        hyperparameters={k: dict(v) for k, v in (values.get("hyperparameters") or {}).items()},
+        hyperparameters={
+            algo: tuple(dict(o) for o in _as_list(overrides))
+            for algo, overrides in (values.get("hyperparameters") or {}).items()
+        },
         max_episode_steps=values.get("max_episode_steps"),
         learned_laps=values.get("learned_laps"),
         eval_episodes=values.get("eval_episodes", 3),
@@ -162,6 +173,10 @@ def _as_tuple(value: str | list[str] | None) -> tuple[str, ...]:
     if value is None:
         return ()
     return (value,) if isinstance(value, str) else tuple(value)
+
+
+def _as_list(value: Any) -> list[Any]:
+    return value if isinstance(value, list) else [value]
 
 
 def _scenario_ref(name: str, base: Path) -> str:
@@ -221,18 +236,28 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 report(key, f"{key}.{algo}: {algo!r} is not one of the suite's algorithms")
             elif key == "steps" and not _is_positive_int(value):
                 report(key, f"steps.{algo} must be a positive integer, got {value!r}")
-            elif key == "hyperparameters" and not isinstance(value, dict):
-                report(key, f"hyperparameters.{algo} must map names to values")
             elif key == "hyperparameters":
-                problem = _hyperparameter_problem(algo, value)
-                if problem:
-                    report(key, f"hyperparameters.{algo}: {problem}")
+                _check_override_sets(algo, value, lambda m: report("hyperparameters", m))
     for key in ("max_episode_steps", "learned_laps", "eval_episodes"):
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
             report(key, f"{key} must be a positive integer, got {value!r}")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
+
+
+def _check_override_sets(algo: str, value: Any, report) -> None:
+    """A mapping of overrides, or a non-empty list of distinct mappings (a sweep)."""
+    sets = _as_list(value)
+    if not sets or not all(isinstance(o, dict) for o in sets):
+        report(f"hyperparameters.{algo} must map names to values, or list such mappings")
+        return
+    if len({repr(sorted(o.items())) for o in sets}) != len(sets):
+        report(f"hyperparameters.{algo} lists an override set twice")
+    for overrides in sets:
+        problem = _hyperparameter_problem(algo, overrides)
+        if problem:
+            report(f"hyperparameters.{algo}: {problem}")
 
 
 def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
