@@ -19,6 +19,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from lkbench.errors import InputError
+from lkbench.rewards import DEFAULT_REWARD, REWARDS
 from lkbench.scenario import ProblemsError, ScenarioError
 from lkbench.termination import TERMINATIONS
 
@@ -299,7 +300,7 @@ def train(
     features: Annotated[
         str | None, typer.Option(help="Feature set (default: the scenario's).")
     ] = None,
-    reward: Annotated[str, typer.Option(help="Reward: progress, forward, centering.")] = "progress",
+    reward: Annotated[str, typer.Option(help=f"Reward: {', '.join(REWARDS)}.")] = DEFAULT_REWARD,
     learned_laps: Annotated[
         int | None, typer.Option(min=1, help="Laps that count as learned (default: scenario's).")
     ] = None,
@@ -403,7 +404,8 @@ def evaluate_run(
     run_dir: Annotated[str, typer.Argument(help="A run directory written by lkbench train.")],
     episodes: Annotated[int, typer.Option(min=1, help="Evaluation episodes (fixed seeds).")] = 3,
     scenario: Annotated[
-        str | None, typer.Option(help="Evaluate on another scenario (same feature set).")
+        str | None,
+        typer.Option(help="Evaluate on another scenario (with the run's feature set)."),
     ] = None,
     out: Annotated[
         str | None, typer.Option(help="Where to write eval.json (default: the run directory).")
@@ -415,23 +417,19 @@ def evaluate_run(
 
     one_torch_thread()
     from lkbench.evaluation import evaluate
-    from lkbench.train import load_run, make_env
+    from lkbench.train import load_run
 
     run = Path(run_dir)
     if not (run / "summary.json").is_file():
         print(f"{run}: not a finished run directory (no summary.json)", file=sys.stderr)
         raise typer.Exit(INPUT_ERROR)
     with user_errors():
-        cfg, agent = load_run(run)
-        env = make_env(cfg, scenario)
-        if env.features.name != cfg["features"]:
-            raise InputError(
-                f"{scenario} observes {env.features.name}, the agent {cfg['features']}"
-            )
+        cfg, agent, env = load_run(run, scenario)
     target = Path(out) if out else run if scenario is None else run / f"eval-{env.scenario.name}"
     with user_errors():
         _writable(target / "eval.json")
-    result = evaluate(env, agent, episodes=episodes, out=target)
+        result = evaluate(env, agent, episodes=episodes, out=target)
+    env.close()
     m = result["mean"]
     console.print(
         f"{cfg['algo']} on {result['scenario']} ({result['termination']}), {episodes} episodes: "

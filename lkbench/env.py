@@ -83,6 +83,14 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._warned_clip = False
         self.state: SCRState | None = None
 
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        """The names of the observation's entries, in order (e.g. ``trackPos``).
+
+        The public way for an agent to select entries by name (tile coding does):
+        ``env.get_wrapper_attr("feature_names")``, through any wrapper."""
+        return self.features.names
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:

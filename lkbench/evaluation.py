@@ -17,6 +17,7 @@ import numpy as np
 
 from lkbench.drivers import Policy
 from lkbench.env import LaneKeepingEnv
+from lkbench.errors import InputError
 from lkbench.metrics import EpisodeMetrics
 from lkbench.records import write_json
 from lkbench.scr import SCRState
@@ -113,6 +114,7 @@ def evaluate(
     only source of numbers. Writes ``eval.json`` and ``trajectory.csv`` (episode 0)
     into ``out`` when given.
     """
+    _check_observations(env, policy)
     records = [
         run_episode(env, policy, EVAL_SEED_BASE + k, record=(k == 0), on_step=on_step)
         for k in range(episodes)
@@ -143,6 +145,18 @@ def evaluate(
             writer.writerow(TRAJECTORY_FIELDS)
             writer.writerows(records[0].trajectory)
     return result
+
+
+def _check_observations(env: LaneKeepingEnv, policy: Policy) -> None:
+    """Refuse a trained agent on an env whose observation has other entries (another
+    feature set): it would read every entry as the one it learned in its place."""
+    trained_on = getattr(policy, "feature_names", None)
+    if trained_on is not None and tuple(trained_on) != env.feature_names:
+        raise InputError(
+            f"the agent observes {len(trained_on)} entries ({', '.join(trained_on[:4])}, ...), "
+            f"this env's feature set {env.features.name!r} {len(env.feature_names)} "
+            f"({', '.join(env.feature_names[:4])}, ...): evaluate it with its own feature set"
+        )
 
 
 def _means(rows: list[dict]) -> dict:

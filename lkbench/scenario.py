@@ -66,7 +66,7 @@ class HighwayRoadTrack:
     """A road shipped with highway-env (or built by lkbench from its lane classes)."""
 
     road: str
-    """Name in :data:`lkbench.roads.HIGHWAY_ROADS`."""
+    """Name in :data:`lkbench.backends.highway_roads.HIGHWAY_ROADS`."""
     lanes: int | None = None
     """Lane count for roads that take one; None for the road's own."""
 
@@ -370,7 +370,7 @@ def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
     if isinstance(track, SegmentTrack):
         return track.lanes, axis_length(track.segments)
     if isinstance(track, HighwayRoadTrack):
-        from lkbench.roads import HIGHWAY_ROADS, track_from_road
+        from lkbench.backends.highway_roads import HIGHWAY_ROADS, track_from_road
 
         road = HIGHWAY_ROADS[track.road](track.lanes)
         return road.lane_count, track_from_road(road).track.length

@@ -33,10 +33,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
+from lkbench.backends.base import EgoReading
 from lkbench.errors import InputError
 from lkbench.registry import lookup
 from lkbench.track import Track, wrap_angle
@@ -109,18 +109,6 @@ def _plain(value: object) -> object:
     if isinstance(value, np.ndarray):
         return value.tolist()
     return value
-
-
-class EgoReading(NamedTuple):
-    """What a backend reports of the ego after a step (world frame, SI units)."""
-
-    x: float
-    y: float
-    yaw: float
-    vx: float
-    vy: float
-    gear: int = 0
-    rpm: float = 0.0
 
 
 def beams_problem(beams_deg: Sequence[float]) -> str | None:

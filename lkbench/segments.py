@@ -2,7 +2,7 @@
 
 The road axis starts at the origin heading +x; each segment continues it. A track is
 closed when the last segment ends where the first began, heading the same way (the
-scenario checks report the gap). ``lkbench.roads.compile_segments`` turns segments
+scenario checks report the gap). ``lkbench.backends.highway_roads.compile_segments`` turns segments
 into highway-env lanes; nothing here imports a simulator.
 """
 
@@ -100,20 +100,34 @@ def clothoid_points(seg: Clothoid, pose: Pose) -> tuple[np.ndarray, np.ndarray]:
     return np.array(pts), np.array(heads)
 
 
+def arc_centre(seg: Arc, pose: Pose) -> tuple[float, float]:
+    """The centre of an arc that starts at ``pose``: ``radius`` to the left of the
+    heading for a left turn, to the right for a right one. Every compilation of a
+    segment track (highway-env lanes, SUMO shapes) places arcs by this one formula."""
+    sign = turn_sign(seg.turn)
+    return (
+        pose.x - sign * seg.radius * math.sin(pose.heading),
+        pose.y + sign * seg.radius * math.cos(pose.heading),
+    )
+
+
+def arc_point(seg: Arc, centre: tuple[float, float], heading: float) -> tuple[float, float]:
+    """The point of an arc (of centre ``centre``) where its tangent is ``heading``."""
+    sign = turn_sign(seg.turn)
+    return (
+        centre[0] + sign * seg.radius * math.sin(heading),
+        centre[1] - sign * seg.radius * math.cos(heading),
+    )
+
+
 def advance(seg: Segment, pose: Pose) -> Pose:
     """The pose at the end of a segment that starts at ``pose``."""
     c, s = math.cos(pose.heading), math.sin(pose.heading)
     if isinstance(seg, Straight):
         return Pose(pose.x + seg.length * c, pose.y + seg.length * s, pose.heading)
     if isinstance(seg, Arc):
-        sign = turn_sign(seg.turn)
-        cx, cy = pose.x - sign * seg.radius * s, pose.y + sign * seg.radius * c
-        heading = pose.heading + sign * math.radians(seg.angle)
-        return Pose(
-            cx + sign * seg.radius * math.sin(heading),
-            cy - sign * seg.radius * math.cos(heading),
-            heading,
-        )
+        heading = pose.heading + turn_sign(seg.turn) * math.radians(seg.angle)
+        return Pose(*arc_point(seg, arc_centre(seg, pose), heading), heading)
     pts, heads = clothoid_points(seg, pose)
     return Pose(float(pts[-1, 0]), float(pts[-1, 1]), float(heads[-1]))
 

@@ -227,11 +227,18 @@ def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
         )
 
 
-def load_run(run_dir: Path) -> tuple[dict[str, Any], Any]:
-    """A finished run's config and its trained agent (on the run's own env)."""
+def load_run(
+    run_dir: Path, scenario: str | None = None
+) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
+    """A finished run's config, its trained agent, and the env it drives: the run's own
+    scenario, or ``scenario`` (same feature set); the caller closes the env."""
     cfg = read_json(run_dir / "config.json")
     check_sensor_convention(cfg, run_dir)
     algo = algorithm(cfg["algo"])
     params = algo.params(**cfg["hyperparameters"])
-    env = make_env(cfg)
-    return cfg, algo.load(run_dir, env, params)
+    env = make_env(cfg, scenario)
+    try:
+        return cfg, algo.load(run_dir, env, params), env
+    except BaseException:
+        env.close()
+        raise

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from lkbench.scr import KMH, EgoReading, SCRAdapter
+from lkbench.backends.base import EgoReading
+from lkbench.scr import KMH, SCRAdapter
 from lkbench.testing import circle_track, stadium_track, sumo_stadium_track
 from lkbench.track import EDGE_TOLERANCE
 

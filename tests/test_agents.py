@@ -14,9 +14,11 @@ from lkbench.agents.base import TrainingDiverged, load_hyperparameters, parse_ov
 from lkbench.agents.params import DDACParams, QLearningParams
 from lkbench.agents.registry import ALGORITHMS
 from lkbench.agents.tiles import ActionTiles, TileCoder
+from lkbench.env import LaneKeepingEnv
+from lkbench.errors import InputError
 from lkbench.evaluation import evaluate
-from lkbench.scr import SENSOR_CONVENTION
 from lkbench.records import read_json, write_json
+from lkbench.scr import SENSOR_CONVENTION
 from lkbench.testing import run_cli
 from lkbench.train import TrainConfig, load_run, make_env, train
 
@@ -158,6 +160,18 @@ def test_a_reloaded_agent_acts_as_the_trained_one(tmp_path, algo):
     actions = np.array([trained.act(obs) for obs in observations])
     assert len(np.unique(actions, axis=0)) > 1, "the trained agent must act on its state"
     np.testing.assert_array_equal(actions, [reloaded.act(obs) for obs in observations])
+
+
+def test_evaluate_refuses_an_agent_on_another_feature_set(tmp_path):
+    run = tmp_path / "run"
+    train(_tiny_config("qlearn", run, steps=200))
+    _cfg, agent, env = load_run(run)
+    other = LaneKeepingEnv("racetrack", features="paper")
+    with pytest.raises(InputError, match="evaluate it with its own feature set"):
+        evaluate(other, agent, episodes=1)
+    assert evaluate(env, agent, episodes=1)["features"] == "lane"
+    env.close()
+    other.close()
 
 
 def _rollout_observations(env, agent, steps: int = 120) -> list[np.ndarray]:

@@ -15,10 +15,11 @@ import math
 import numpy as np
 import pytest
 
+from lkbench.backends.base import EgoReading
 from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, CenterlineDriver
 from lkbench.env import LaneKeepingEnv
 from lkbench.scenario import bundled_names
-from lkbench.scr import DEFAULT_BEAMS_DEG, KMH, EgoReading, SCRAdapter
+from lkbench.scr import DEFAULT_BEAMS_DEG, KMH, SCRAdapter
 from lkbench.track import EDGE_TOLERANCE, Track
 
 #: A beam crossing a curved road meets edges that are polylines through the lanes'

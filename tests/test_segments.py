@@ -10,10 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lkbench import scenario as sc
+from lkbench.backends.highway_roads import compile_segments, track_from_road
 from lkbench.dynamics import VehicleParams
 from lkbench.env import LaneKeepingEnv
 from lkbench.plots import render_scenario
-from lkbench.roads import compile_segments, track_from_road
 from lkbench.segments import Arc, Clothoid, Straight, axis_length, closing_gap, trace
 from lkbench.testing import check_scenario, run_scripted
 

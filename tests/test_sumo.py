@@ -125,7 +125,7 @@ def test_a_killed_worker_does_not_take_down_the_caller():
 
 def test_a_policy_trained_on_highway_env_evaluates_on_sumo(tmp_path):
     from lkbench.evaluation import evaluate
-    from lkbench.train import TrainConfig, load_run, make_env, train
+    from lkbench.train import TrainConfig, load_run, train
 
     run = tmp_path / "run"
     train(
@@ -133,8 +133,7 @@ def test_a_policy_trained_on_highway_env_evaluates_on_sumo(tmp_path):
             algo="qlearn", scenario="paper-track", out=run, steps=300, max_episode_steps=100
         )
     )
-    cfg, agent = load_run(run)
-    env = make_env(cfg, "paper-track-sumo")
+    cfg, agent, env = load_run(run, "paper-track-sumo")
     result = evaluate(env, agent, episodes=1)
     env.close()
     assert result["scenario"] == "paper-track-sumo" and result["features"] == cfg["features"]

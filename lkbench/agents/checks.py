@@ -49,6 +49,7 @@ RANGES: dict[str, tuple[float, float]] = {
     ),
     "learning_rate": (1e-12, math.inf),
     "alpha": (1e-12, math.inf),
+    "initial_q": (-math.inf, math.inf),
     "noise_theta": (0.0, math.inf),
     "noise_sigma": (0.0, math.inf),
     "net_arch": (1, math.inf),

@@ -46,6 +46,11 @@ class QLearningParams(TileCodingParams):
     """Share of total_steps over which epsilon falls linearly from start to end."""
     steer_tiles: int = 7
     """Steering values of the action tiles (times accel / coast / brake)."""
+    initial_q: float = 0.0
+    """Q-value of every (state, action) before learning. Above the returns the
+    rewards give, it is optimistic: the greedy policy tries what it has not tried
+    (Sutton & Barto, sec. 2.6), where zero, below the value of driving, makes any
+    action once found to pay better than nothing the only one tried."""
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,6 @@ import numpy as np
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import QLearningParams
 from lkbench.agents.tiles import ActionTiles, state_tiles
-from lkbench.env import LaneKeepingEnv
 from lkbench.scr import SCRState
 
 
@@ -36,9 +35,12 @@ class QLearningAgent:
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.actions = ActionTiles(params.steer_tiles)
+        self.feature_names: tuple[str, ...] = env.get_wrapper_attr("feature_names")
         self.state_tiles = state_tiles(env, params)
         self._tiles = self.state_tiles.active
-        self.weights = np.zeros((params.table_size, self.actions.n))
+        # Q is the sum of one weight per tiling: each starts at its share of initial_q.
+        initial = params.initial_q / params.tilings
+        self.weights = np.full((params.table_size, self.actions.n), initial)
 
     def q_values(self, obs: np.ndarray) -> np.ndarray:
         return self.weights[self._tiles(obs)].sum(axis=0)
@@ -88,7 +90,7 @@ class QLearningAgent:
 
 
 def make_qlearn(
-    env: LaneKeepingEnv, params: QLearningParams, seed: int, tensorboard: str | None = None
+    env: gym.Env, params: QLearningParams, seed: int, tensorboard: str | None = None
 ) -> QLearningAgent:
     """The registry's constructor (Q-learning logs no TensorBoard scalars)."""
     return QLearningAgent(env, params, seed)

@@ -25,7 +25,6 @@ class Algorithm:
     """``module:function`` building an agent from (env, params, seed, tensorboard)."""
     loader: str
     """``module:function`` loading a saved agent from (name, directory, env, params)."""
-    discrete: bool
 
     def make(self, env: gym.Env, params: Any, seed: int, tensorboard: str | None) -> Agent:
         module, fn = self.maker.split(":")
@@ -45,7 +44,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.QLearningParams,
             "lkbench.agents.qlearn:make_qlearn",
             "lkbench.agents.qlearn:load_qlearn",
-            True,
         ),
         Algorithm(
             "dqn",
@@ -53,7 +51,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.DQNParams,
             "lkbench.agents.sb3:make_dqn",
             "lkbench.agents.sb3:load_sb3",
-            True,
         ),
         Algorithm(
             "dqn-noreplay",
@@ -61,7 +58,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.DQNNoReplayParams,
             "lkbench.agents.sb3:make_dqn_noreplay",
             "lkbench.agents.sb3:load_sb3",
-            True,
         ),
         Algorithm(
             "ddac",
@@ -69,7 +65,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.DDACParams,
             "lkbench.agents.sb3:make_ddac",
             "lkbench.agents.sb3:load_sb3",
-            False,
         ),
         Algorithm(
             "td3",
@@ -77,7 +72,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.TD3Params,
             "lkbench.agents.sb3:make_td3",
             "lkbench.agents.sb3:load_sb3",
-            False,
         ),
         Algorithm(
             "sac",
@@ -85,7 +79,6 @@ ALGORITHMS: dict[str, Algorithm] = {
             P.SACParams,
             "lkbench.agents.sb3:make_sac",
             "lkbench.agents.sb3:load_sb3",
-            False,
         ),
     )
 }

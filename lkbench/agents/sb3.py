@@ -95,8 +95,13 @@ class SB3Agent:
     """An SB3 model behind lkbench's Agent interface."""
 
     def __init__(
-        self, model: BaseAlgorithm, tiles: ActionTiles | None, states: StateTiles | None = None
+        self,
+        model: BaseAlgorithm,
+        env: gym.Env,
+        tiles: ActionTiles | None,
+        states: StateTiles | None = None,
     ) -> None:
+        self.feature_names: tuple[str, ...] = env.get_wrapper_attr("feature_names")
         self.model = model
         self.tiles = tiles
         self.states = states
@@ -160,7 +165,7 @@ def _dqn(env: gym.Env, params: Any, seed: int, tensorboard: str | None, **memory
         **memory,
         **_common(params, seed, tensorboard),
     )
-    return SB3Agent(model, actions, states)
+    return SB3Agent(model, env, actions, states)
 
 
 def make_dqn(env: gym.Env, params: DQNParams, seed: int, tensorboard: str | None = None):
@@ -197,7 +202,7 @@ def _continuous(
         **_off_policy(params),
         **_common(params, seed, tensorboard),
     )
-    return SB3Agent(model, None)
+    return SB3Agent(model, env, None)
 
 
 def make_ddac(env: gym.Env, params: DDACParams, seed: int, tensorboard: str | None = None):
@@ -221,4 +226,4 @@ def load_sb3(algo: str, directory: Path, env: gym.Env, params: Any) -> SB3Agent:
     if algo.startswith("dqn"):
         env, actions, states = _discrete_env(env, params)
     model = _CLASSES[algo].load(directory / MODEL_FILE, env=env, device="cpu")
-    return SB3Agent(model, actions, states)
+    return SB3Agent(model, env, actions, states)

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numpy as np
 
+from lkbench.agents.params import TileCodingParams
 from lkbench.errors import InputError
 
 #: Longitudinal tiles: (accel, brake) pairs.
@@ -120,7 +122,7 @@ class StateTiles:
         return out
 
 
-def state_tiles(env, params) -> StateTiles:
-    """The StateTiles of tile-coding hyperparameters over an env's feature set."""
-    names = env.unwrapped.features.names
+def state_tiles(env: gym.Env, params: TileCodingParams) -> StateTiles:
+    """The StateTiles of tile-coding hyperparameters over an env's observation entries."""
+    names = env.get_wrapper_attr("feature_names")
     return StateTiles(names, params.inputs, params.tiles, params.tilings, params.table_size)

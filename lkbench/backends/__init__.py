@@ -7,10 +7,13 @@ simulator it does not use.
 from __future__ import annotations
 
 from importlib import import_module
+from typing import TYPE_CHECKING
 
 from lkbench.backends.base import Backend
 from lkbench.registry import lookup
-from lkbench.scenario import Scenario
+
+if TYPE_CHECKING:  # the scenario module imports the SCR adapter, which imports backends
+    from lkbench.scenario import Scenario
 
 #: Backend name -> "module:class", imported on first use.
 BACKENDS: dict[str, str] = {

@@ -15,21 +15,17 @@ from highway_env.road.road import Road
 from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
-from lkbench.backends.base import ego_reading
-from lkbench.dynamics import VehicleModel, VehicleState
-from lkbench.errors import InputError
-from lkbench.roads import (
+from lkbench.backends.base import BackendBase, EgoReading, ego_reading
+from lkbench.backends.highway_roads import (
     HIGHWAY_ROADS,
     HighwayRoad,
     RoadTrack,
     compile_segments,
     track_from_road,
 )
+from lkbench.dynamics import VehicleModel, VehicleState
+from lkbench.errors import InputError
 from lkbench.scenario import HighwayRoadTrack, Scenario, SegmentTrack, TrackSpec
-from lkbench.scr import EgoReading
-
-#: Opponents are not placed closer than this to the ego's start (m of arc length).
-START_CLEARANCE = 15.0
 
 
 def build_road(track: TrackSpec) -> HighwayRoad:
@@ -125,67 +121,38 @@ class LappingIDMVehicle(IDMVehicle):
         self.lane = graph[best[0]][best[1]][best[2]]
 
 
-class HighwayBackend:
+class HighwayBackend(BackendBase):
     """A scenario on a highway-env road with IDM opponents."""
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
         if gui:
             raise InputError("the highway backend has no GUI (--gui is for SUMO scenarios)")
-        self.scenario = scenario
         self.road_def = build_road(scenario.track)
-        self.lane_count = self.road_def.lane_count
         self.road_track = track_from_road(self.road_def)
-        self.track = self.road_track.track
-        self.model = VehicleModel(scenario.vehicle)
-        ep = scenario.episode
-        self.substeps = ep.simulation_frequency // ep.policy_frequency
-        self.sim_dt = 1.0 / ep.simulation_frequency
-        self.policy_dt = ep.policy_dt
+        super().__init__(scenario, self.road_track.track, self.road_def.lane_count)
         self.road: Road | None = None
         self.ego_vehicle: EgoVehicle | None = None
         self._opponents: list[LappingIDMVehicle] = []
-        self._collisions = 0
-        self._in_contact = False
-
-    @property
-    def collisions(self) -> int:
-        return self._collisions
 
     def reset(self, rng: np.random.Generator) -> None:
-        sc = self.scenario
         road = Road(network=self.road_def.network, np_random=rng, record_history=False)
-        x, y, yaw = self.track.pose_at(sc.ego.start, self._lane_offset(sc.ego.start, sc.ego.lane))
-        state = VehicleState(x, y, yaw, sc.ego.speed)
-        self.model.step(state, 0.0, 0.0, 0.0, 0.0)  # sets gear and rpm
+        state = self.start_state()
         ego = EgoVehicle(road, self.road_track, self.road_def.lane_width, self.model, state)
         road.vehicles.append(ego)
-        self._opponents = [self._place_opponent(road, rng, k) for k in range(sc.opponents.count)]
+        count = self.scenario.opponents.count
+        self._opponents = [self._place_opponent(road, rng, k) for k in range(count)]
         road.vehicles.extend(self._opponents)
         self.road, self.ego_vehicle = road, ego
-        self._collisions, self._in_contact = 0, False
-
-    def _lane_offset(self, s: float, lane: int) -> float:
-        half = self.track.widths[self.track.index_at(s)] / 2.0
-        return -half + (lane + 0.5) * self.road_def.lane_width
+        self.reset_contacts()
 
     def _place_opponent(self, road: Road, rng: np.random.Generator, k: int) -> LappingIDMVehicle:
-        """Opponent k: anywhere clear of the ego (random), or k-th of n spread ahead."""
-        sc = self.scenario
-        length = self.track.length
-        lanes = self.road_def.lane_count
-        if sc.opponents.placement == "even":
-            gap = (k + 1) * length / (sc.opponents.count + 1)
-            lane_id = k % lanes
-        else:
-            gap = rng.uniform(START_CLEARANCE, max(START_CLEARANCE, length - START_CLEARANCE))
-            lane_id = int(rng.integers(lanes))
-        s = (sc.ego.start + gap) % length
-        x, y, _ = self.track.pose_at(s, self._lane_offset(s, lane_id))
+        """Opponent k as an IDM vehicle on its highway-env lane, at the shared start."""
+        s, lane_id, speed = self.opponent_start(rng, k)
+        x, y, _ = self.track.pose_at(s, self.lane_offset(s, lane_id))
         edge = self.road_track.edge_of_point[self.track.index_at(s)]
         lane_index = (edge[0], edge[1], lane_id)
         lane = road.network.get_lane(lane_index)
         longitudinal = lane.local_coordinates(np.array((x, y)))[0]
-        speed = float(rng.uniform(sc.opponents.min_speed, sc.opponents.max_speed))
         vehicle = LappingIDMVehicle.make_on_lane(road, lane_index, longitudinal, speed)
         vehicle.target_speed = speed
         return vehicle
@@ -199,12 +166,7 @@ class HighwayBackend:
             road.step(self.sim_dt)
             # highway-env stops crashed vehicles for good; TORCS cars drive on with
             # damage. Count each contact once, then let traffic flow again.
-            if ego.crashed:
-                if not self._in_contact:
-                    self._collisions += 1
-                self._in_contact = True
-            else:
-                self._in_contact = False
+            self.count_contact(ego.crashed)
             for vehicle in road.vehicles:
                 vehicle.crashed = False
 

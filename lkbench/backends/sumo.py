@@ -30,12 +30,11 @@ from typing import Any
 import numpy as np
 from traci.constants import VAR_ANGLE, VAR_POSITION
 
-from lkbench.backends.base import ego_reading
+from lkbench.backends.base import BackendBase, EgoReading, ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
-from lkbench.dynamics import VehicleModel, VehicleState
+from lkbench.dynamics import VehicleState
 from lkbench.errors import InputError
 from lkbench.scenario import Scenario
-from lkbench.scr import EgoReading
 
 EGO = "ego"
 EGO_TYPE = "lkbench_ego"
@@ -44,8 +43,6 @@ CAR_LENGTH = 5.0
 CAR_WIDTH = 2.0
 #: Laps in an opponent's route: far more than any episode drives.
 ROUTE_LAPS = 500
-#: Opponents are not placed closer than this to the ego's start (m of arc length).
-START_CLEARANCE = 15.0
 
 _owner: SumoBackend | None = None
 """The backend whose simulation libsumo runs now (one per process)."""
@@ -56,7 +53,7 @@ Once started, libsumo is reused with ``load`` for every later reset and backend 
 load takes milliseconds, a start much longer); it is closed at exit."""
 
 
-class SumoBackend:
+class SumoBackend(BackendBase):
     """A scenario on a SUMO network with SUMO opponents."""
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
@@ -65,30 +62,14 @@ class SumoBackend:
                 "sumo-gui needs a display and there is none (DISPLAY is not set); "
                 "run without --gui, or under a virtual display: xvfb-run -a lkbench ..."
             )
-        self.scenario = scenario
         self.network = build_network(scenario)
         road = track_from_network(self.network, scenario.source)
-        self.track, self._edge_of_point, self.lane_count = (
-            road.track,
-            road.edge_of_point,
-            road.lane_count,
-        )
-        self.model = VehicleModel(scenario.vehicle)
-        ep = scenario.episode
-        self.substeps = ep.simulation_frequency // ep.policy_frequency
-        self.sim_dt = 1.0 / ep.simulation_frequency
-        self.policy_dt = ep.policy_dt
+        super().__init__(scenario, road.track, road.lane_count)
+        self._edge_of_point = road.edge_of_point
         self.gui = gui
         self._sim: Any = None
         self._state: VehicleState | None = None
-        self._opponent_ids: list[str] = []
-        self._collisions = 0
-        self._in_contact = False
-        self._opponents_xy: list[tuple[float, float]] = []
-
-    @property
-    def collisions(self) -> int:
-        return self._collisions
+        self._opponents_xy: list[tuple[float, float, float]] = []
 
     # --- the simulation's life ---------------------------------------------------
 
@@ -142,25 +123,21 @@ class SumoBackend:
         self._sim, _owner = sim, self
         self._add_types()
         self._add_routes()
-        sc = self.scenario
-        x, y, yaw = self.track.pose_at(sc.ego.start, self._lane_offset(sc.ego.start, sc.ego.lane))
-        self._state = VehicleState(x, y, yaw, sc.ego.speed)
-        self.model.step(self._state, 0.0, 0.0, 0.0, 0.0)  # sets gear and rpm
-        self._add_vehicle(EGO, EGO_TYPE, sc.ego.start, sc.ego.lane, sc.ego.speed)
+        ego = self.scenario.ego
+        self._state = self.start_state()
+        self._add_vehicle(EGO, EGO_TYPE, ego.start, ego.lane, ego.speed)
         sim.vehicle.setSpeedMode(EGO, 0)
         sim.vehicle.setLaneChangeMode(EGO, 0)
-        self._opponent_ids = []
-        for k in range(sc.opponents.count):
-            s, lane, speed = self._opponent_start(rng, k)
+        for k in range(self.scenario.opponents.count):
+            s, lane, speed = self.opponent_start(rng, k)
             vid = f"opp{k}"
             self._add_vehicle(vid, OPPONENT_TYPE, s, lane, speed)
             sim.vehicle.setMaxSpeed(vid, speed)
             sim.vehicle.subscribe(vid, (VAR_POSITION, VAR_ANGLE))
-            self._opponent_ids.append(vid)
         # Insert everyone. No moveToXY here: it would stay pending until the next step,
         # and a load() in between (two resets in a row) crashes libsumo 1.28.
         sim.simulationStep()
-        self._collisions, self._in_contact = 0, False
+        self.reset_contacts()
         self._read_opponents()
 
     def _add_types(self) -> None:
@@ -182,7 +159,7 @@ class SumoBackend:
         """Insert a vehicle whose centre is at arc length s, in lane ``lane``."""
         i = self.track.index_at(s)
         edge_index = int(self._edge_of_point[i])
-        x, y, _ = self.track.pose_at(s, self._lane_offset(s, lane))
+        x, y, _ = self.track.pose_at(s, self.lane_offset(s, lane))
         edge, pos, _lane = self._sim.simulation.convertRoad(x, y)
         if edge != self.network.loop[edge_index]:
             edge = self.network.loop[edge_index]
@@ -197,23 +174,6 @@ class SumoBackend:
             departPos=repr(max(front, CAR_LENGTH)),
             departSpeed=repr(speed),
         )
-
-    def _lane_offset(self, s: float, lane: int) -> float:
-        half = self.track.widths[self.track.index_at(s)] / 2.0
-        lane_width = 2.0 * half / self.lane_count
-        return -half + (lane + 0.5) * lane_width
-
-    def _opponent_start(self, rng: np.random.Generator, k: int) -> tuple[float, int, float]:
-        sc = self.scenario
-        length = self.track.length
-        if sc.opponents.placement == "even":
-            gap = (k + 1) * length / (sc.opponents.count + 1)
-            lane = k % self.lane_count
-        else:
-            gap = rng.uniform(START_CLEARANCE, max(START_CLEARANCE, length - START_CLEARANCE))
-            lane = int(rng.integers(self.lane_count))
-        speed = float(rng.uniform(sc.opponents.min_speed, sc.opponents.max_speed))
-        return (sc.ego.start + gap) % length, lane, speed
 
     def close(self) -> None:
         """Give libsumo up (it stays started for the next backend); close sumo-gui."""
@@ -272,9 +232,7 @@ class SumoBackend:
             for ox, oy, oh in self._opponents_xy
             if (ox - st.x) ** 2 + (oy - st.y) ** 2 < reach
         )
-        if touching and not self._in_contact:
-            self._collisions += 1
-        self._in_contact = touching
+        self.count_contact(touching)
 
     def ego(self) -> EgoReading:
         return ego_reading(self._state)

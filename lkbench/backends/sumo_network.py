@@ -23,7 +23,16 @@ from lxml import etree
 
 from lkbench.errors import InputError
 from lkbench.scenario import Problem, Scenario, ScenarioError, SegmentTrack, SumoTrack
-from lkbench.segments import Arc, Clothoid, Straight, clothoid_points, trace, turn_sign
+from lkbench.segments import (
+    Arc,
+    Clothoid,
+    Straight,
+    arc_centre,
+    arc_point,
+    clothoid_points,
+    trace,
+    turn_sign,
+)
 from lkbench.track import Track, offset_polyline, track_from_edges
 
 #: netconvert options: keep the author's coordinates, no U-turns, lanes spread around
@@ -151,15 +160,11 @@ def _segment_shape(seg, pose) -> list[tuple[float, float]]:
         pts, _ = clothoid_points(seg, pose)
         return [tuple(p) for p in pts]
     assert isinstance(seg, Arc)
-    sign = turn_sign(seg.turn)
-    cx = pose.x - sign * seg.radius * np.sin(pose.heading)
-    cy = pose.y + sign * seg.radius * np.cos(pose.heading)
+    centre = arc_centre(seg, pose)
     sweep = np.radians(seg.angle)
     k = max(2, int(np.ceil(seg.radius * sweep / SHAPE_STEP)) + 1)
-    headings = pose.heading + sign * np.linspace(0.0, sweep, k)
-    return [
-        (cx + sign * seg.radius * np.sin(h), cy - sign * seg.radius * np.cos(h)) for h in headings
-    ]
+    headings = pose.heading + turn_sign(seg.turn) * np.linspace(0.0, sweep, k)
+    return [arc_point(seg, centre, float(h)) for h in headings]
 
 
 def build_network(scenario: Scenario) -> SumoNetwork:

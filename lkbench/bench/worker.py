@@ -27,7 +27,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
     one_torch_thread()  # before torch loads (train imports it)
     from lkbench.evaluation import evaluate
     from lkbench.runinfo import run_info
-    from lkbench.train import Convergence, TrainConfig, load_run, make_env, train
+    from lkbench.train import Convergence, TrainConfig, load_run, train
 
     cell = read_json(cell_dir / CELL)
     for partial in ("run", "eval", RECORD, PROGRESS):
@@ -66,8 +66,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
         max_episode_steps=cell["max_episode_steps"],
     )
     summary = train(config, on_step=report)
-    cfg, agent = load_run(cell_dir / "run")
-    env = make_env(cfg)
+    _cfg, agent, env = load_run(cell_dir / "run")
     result = evaluate(env, agent, episodes=cell["eval_episodes"], out=cell_dir / "eval")
     env.close()
     record = {

@@ -23,7 +23,16 @@ from highway_env.road.lane import (
 )
 from highway_env.road.road import RoadNetwork
 
-from lkbench.segments import Arc, Pose, Segment, Straight, clothoid_points, trace, turn_sign
+from lkbench.segments import (
+    Arc,
+    Pose,
+    Segment,
+    Straight,
+    arc_centre,
+    clothoid_points,
+    trace,
+    turn_sign,
+)
 from lkbench.track import Track, track_from_edges
 
 EdgeKey = tuple[str, str]
@@ -182,7 +191,7 @@ def _segment_lane(
         return StraightLane(start, end, width=width, line_types=lines)
     if isinstance(seg, Arc):
         sign = turn_sign(seg.turn)
-        center = (pose.x + sign * seg.radius * nx, pose.y + sign * seg.radius * ny)
+        center = arc_centre(seg, pose)
         # highway-env's "clockwise" is in screen coordinates (y down): a left turn in
         # mathematical coordinates has increasing phase, clockwise=True.
         start_phase = pose.heading - sign * math.pi / 2
