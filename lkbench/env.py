@@ -115,7 +115,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         reward = self.reward_fn(state, action)
         cause = self.termination.cause(state, self._steps)
         terminated = cause is not None
-        if cause == OUT_OF_TRACK:
+        if terminated and self.reward_fn.ending is not None:
+            reward = self.reward_fn.ending
+        elif cause == OUT_OF_TRACK:
             reward = self.termination.out_of_track_reward
         truncated = not terminated and self._steps >= self.max_steps
         if truncated:

@@ -1,4 +1,5 @@
-"""Named reward functions of an SCRState (and the action that led to it).
+"""Named rewards: a formula of an SCRState (and the action that led to it), and
+optionally the reward of a step that ends the episode.
 
 All are scaled so that driving well at 100 km/h earns about +1 a step.
 """
@@ -7,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -57,14 +59,43 @@ def penalised(state: SCRState, action: np.ndarray) -> float:
     return progress(state, action) - penalty
 
 
-REWARDS: dict[str, RewardFn] = {
-    "progress": progress,
-    "forward": forward,
-    "centering": centering,
-    "penalised": penalised,
+#: Reward of a step that ends the episode under ``penalised-end``: at least what the
+#: worst continuation costs over the agents' horizon (2 a step, on the grass and
+#: stuck, for the 50 steps of gamma 0.98), so that ending an episode never pays.
+ENDING_PENALTY = -100.0
+
+
+@dataclass(frozen=True)
+class Reward:
+    """A named reward: the per-step formula and what the step that ends an episode
+    earns (by any end but the time limit, which is not the agent's doing)."""
+
+    name: str
+    formula: RewardFn
+    ending: float | None = None
+    """The ending step's reward, in place of the formula's; None: the formula's,
+    except that the termination scheme's out-of-track end earns the scheme's reward."""
+
+    def __call__(self, state: SCRState, action: np.ndarray) -> float:
+        return self.formula(state, action)
+
+
+REWARDS: dict[str, Reward] = {
+    r.name: r
+    for r in (
+        Reward("progress", progress),
+        Reward("forward", forward),
+        Reward("centering", centering),
+        Reward("penalised", penalised),
+        # The paper's words, ends included: under scheme none a car that turns
+        # horizontal ends its episode; with a per-step penalty, ending it early is a
+        # way out of the penalties (agents learn to spin at the start) unless the end
+        # costs more than any continuation.
+        Reward("penalised-end", penalised, ending=ENDING_PENALTY),
+    )
 }
 DEFAULT_REWARD = "progress"
 
 
-def reward_function(name: str) -> RewardFn:
+def reward_function(name: str) -> Reward:
     return lookup(REWARDS, name, "reward")

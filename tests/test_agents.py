@@ -272,8 +272,11 @@ def test_the_readme_example_runs():
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [64, 64]}, seed=0, learning_starts=50)
     model.learn(total_timesteps=120)
     obs, info = env.reset(seed=1)
-    _, reward, _, _, info = env.step(model.predict(obs, deterministic=True)[0])
-    assert info["scr"].laps == 0 and np.isfinite(reward)
+    action = model.predict(obs, deterministic=True)[0]
+    _, reward, _, _, info = env.step(action)
+    assert model.num_timesteps == 120 and env.action_space.contains(action)
+    assert np.isfinite(reward) and info["termination"] is None
+    assert -1.0 < info["scr"].trackPos < 1.0 and info["scr"].laps == 0
 
 
 def test_qlearning_params_defaults_name_observation_entries():

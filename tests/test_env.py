@@ -8,8 +8,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lkbench
-from lkbench.drivers import scripted_policy
+from lkbench.drivers import make_policy, scripted_policy
 from lkbench.env import LaneKeepingEnv
+from lkbench.rewards import reward_function
 from lkbench.scenario import bundled_names
 from lkbench.testing import assert_deterministic, run_scripted
 
@@ -40,6 +41,11 @@ def test_make_takes_termination_features_and_reward():
     assert obs.shape == (2,)
     assert env.unwrapped.termination.name == "stuck"
     assert set(info) == {"scr", "termination"}
+    for _ in range(5):
+        _, reward, _, _, info = env.step(np.array([0.2, 1.0, 0.0], dtype=np.float32))
+        st = info["scr"]  # forward: speedX cos(angle) / 100, not progress's charges
+        assert reward == pytest.approx(st.speedX * np.cos(st.angle) / 100.0)
+    assert reward != pytest.approx(reward_function("progress")(st, np.zeros(3)))
     env.close()
 
 
@@ -132,11 +138,79 @@ def test_random_policy_ends_out_of_track(seed):
     assert result.summary["return"] < 0
 
 
+def _drive(env: LaneKeepingEnv, policy_name: str, seed: int = 0):
+    """(reward, info) of every step of one episode of a scripted policy."""
+    policy = make_policy(policy_name, env.track, env.scenario.vehicle, seed)
+    obs, info = env.reset(seed=seed)
+    steps = []
+    while True:
+        obs, reward, terminated, truncated, info = env.step(policy.act(obs, info["scr"]))
+        steps.append((reward, info))
+        if terminated or truncated:
+            return steps
+
+
 def test_out_of_track_costs_only_reward_under_none():
-    env = LaneKeepingEnv("racetrack", termination="none", max_steps=300)
-    result = run_scripted(env, "full-throttle")
-    assert result.max_abs_track_pos > 1.0
-    assert result.summary["cause"] in ("time-limit", "horizontal")
+    env = LaneKeepingEnv("racetrack", termination="none", reward="penalised", max_steps=300)
+    steps = _drive(env, "full-throttle")
+    off = [(r, i["scr"]) for r, i in steps if abs(i["scr"].trackPos) > 1.0]
+    assert len(off) > 5, "full throttle must leave the road"
+    for reward, st in off[:-1]:  # off the road, the episode goes on at the formula's price
+        expected = reward_function("progress")(st, np.zeros(3)) - 1.0 - (st.speedX < 5.0)
+        assert reward == pytest.approx(expected)
+    assert steps[-1][1]["termination"] in ("time-limit", "horizontal")
+
+
+@pytest.mark.parametrize("reward,ending", [("progress", -10.0), ("penalised-end", -100.0)])
+def test_leaving_the_track_ends_the_out_of_track_scheme_at_its_price(reward, ending):
+    env = LaneKeepingEnv("racetrack", termination="out-of-track", reward=reward)
+    steps = _drive(env, "full-throttle")
+    last_reward, info = steps[-1]
+    assert info["termination"] == "out-of-track" and abs(info["scr"].trackPos) > 1.0
+    assert last_reward == ending
+    assert all(abs(i["scr"].trackPos) <= 1.0 for _, i in steps[:-1])
+
+
+def test_penalised_end_charges_every_end_but_the_time_limit():
+    spin = LaneKeepingEnv("racetrack", termination="none", reward="penalised-end")
+    spin.reset(seed=0)
+    for _ in range(200):
+        _, reward, terminated, _, info = spin.step(np.array([1.0, 1.0, 0.0], dtype=np.float32))
+        if terminated:
+            break
+    assert info["termination"] == "horizontal" and reward == -100.0
+    stuck = LaneKeepingEnv("racetrack", termination="stuck", reward="penalised-end")
+    last_reward, info = _drive(stuck, "standing")[-1]
+    assert info["termination"] == "stuck" and last_reward == -100.0
+    timed = LaneKeepingEnv("racetrack", termination="none", reward="penalised-end", max_steps=50)
+    last_reward, info = _drive(timed, "centerline")[-1]
+    assert info["termination"] == "time-limit"
+    assert last_reward == pytest.approx(reward_function("penalised")(info["scr"], np.zeros(3)))
+
+
+def test_noisy_sensors_have_the_scr_noise():
+    """Rangefinders with 10% and opponents with 2% relative Gaussian noise; the car's
+    motion is the same as without noise."""
+    clean, noisy = LaneKeepingEnv("racetrack"), LaneKeepingEnv("racetrack", noisy=True)
+    ratios, opponent_ratios = [], []
+    for seed in range(8):
+        _, a = clean.reset(seed=seed)
+        _, b = noisy.reset(seed=seed)
+        for _ in range(10):
+            action = np.array([0.0, 0.5, 0.0], dtype=np.float32)
+            _, _, _, _, a = clean.step(action)
+            _, _, _, _, b = noisy.step(action)
+            sa, sb = a["scr"], b["scr"]
+            assert (sa.x, sa.y, sa.speedX) == (sb.x, sb.y, sb.speedX)
+            seen = sa.track < 150.0  # far from the 200 m cap that clips the noise
+            ratios.extend(sb.track[seen] / sa.track[seen] - 1.0)
+            near = sa.opponents < 200.0
+            if near.sum() == (sb.opponents < 200.0).sum():
+                opponent_ratios.extend(
+                    np.sort(sb.opponents[near]) / np.sort(sa.opponents[near]) - 1
+                )
+    assert 0.08 < np.std(ratios) < 0.12 and abs(np.mean(ratios)) < 0.02
+    assert len(opponent_ratios) > 20 and 0.01 < np.std(opponent_ratios) < 0.03
 
 
 @pytest.mark.parametrize("scheme", ["stuck", "out-of-track+stuck"])
@@ -179,3 +253,18 @@ def test_an_action_outside_the_space_is_clipped_with_one_warning():
     for _ in range(3):
         want = reference.step(np.array([1.0, 1.0, 0.0], dtype=np.float32))[0]
     np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("name", ["racetrack", "sumo-oval"])
+def test_contacts_with_opponents_count_once_each_as_damage(name):
+    """The SCR example driver has no eye for opponents and drives into slower cars:
+    each contact adds 1 to damage once, however many steps the cars stay together."""
+    env = LaneKeepingEnv(name, max_steps=3000, beams_deg=scripted_policy("scr-simple").beams_deg)
+    damage, close = [], 0
+    for _, info in _drive(env, "scr-simple"):
+        damage.append(info["scr"].damage)
+        close += info["scr"].opponents.min() < 5.0  # centres closer than a car length
+    env.close()
+    increments = np.diff([0.0, *damage])
+    assert damage[-1] >= 2 and set(increments) <= {0.0, 1.0}
+    assert damage[-1] < close / 2, "a contact lasting several steps counts once"

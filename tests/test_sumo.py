@@ -57,9 +57,7 @@ def test_same_segment_track_on_both_backends():
         results[name] = (env.track.length, result.summary)
     (len_h, hw), (len_s, su) = results["paper-track"], results["paper-track-sumo"]
     assert len_s == pytest.approx(len_h, rel=0.01)
-    per_lap_h = hw["distance_m"] / (hw["distance_m"] / len_h)
-    per_lap_s = su["distance_m"] / (su["distance_m"] / len_s)
-    assert per_lap_s == pytest.approx(per_lap_h, rel=0.01)
+    assert su["laps"] == hw["laps"] >= 1  # the same driver completes the same laps
     assert su["distance_m"] == pytest.approx(hw["distance_m"], rel=0.02)
     assert abs(su["mean_abs_track_pos"] - hw["mean_abs_track_pos"]) < 0.05
 
