@@ -246,31 +246,47 @@ def drive(
         bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")
     ] = False,
     gui: Annotated[bool, typer.Option(help="Watch in sumo-gui (SUMO scenarios only).")] = False,
+    video: Annotated[
+        str | None,
+        typer.Option(help="Write a top-down video of the episode (.mp4 or .gif), real time."),
+    ] = None,
 ) -> None:
     """Drive one episode with a scripted policy and report laps, distance, trackPos."""
     from lkbench.drivers import make_policy, scripted_policy
     from lkbench.env import LaneKeepingEnv
     from lkbench.evaluation import run_episode
+    from lkbench.render import check_video_path, write_video
 
     with user_errors():
-        options = {"gui": True} if gui else {}
+        if video is not None:
+            check_video_path(Path(video))
+            _writable(Path(video))
         env = LaneKeepingEnv(
             scenario,
             termination=termination,
             max_steps=steps,
             noisy=noisy,
             beams_deg=scripted_policy(policy).beams_deg,
-            backend_options=options,
+            backend_options={"gui": True} if gui else {},
+            render_mode="rgb_array" if video else None,
         )
         pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
+    frames: list | None = [] if video else None
     start = time.perf_counter()
     with _progress() as progress:
         task = progress.add_task(f"{env.scenario.name} / {policy}", total=env.max_steps, laps=0)
         record = run_episode(
-            env, pilot, seed, on_step=lambda _, st: progress.update(task, advance=1, laps=st.laps)
+            env,
+            pilot,
+            seed,
+            on_step=lambda _, st: progress.update(task, advance=1, laps=st.laps),
+            frames=frames,
         )
     elapsed = time.perf_counter() - start
     env.close()
+    if video is not None:
+        write_video(frames, Path(video), env.metadata["render_fps"])
+        console.print(f"video: {video} ({len(frames)} frames)")
     s = record.summary
     console.print(
         f"[bold]{env.scenario.name}[/bold] policy={policy} termination={termination} seed={seed}\n"
@@ -410,6 +426,10 @@ def evaluate_run(
     out: Annotated[
         str | None, typer.Option(help="Where to write eval.json (default: the run directory).")
     ] = None,
+    video: Annotated[
+        str | None,
+        typer.Option(help="Directory to write a video of each episode (episode-<k>.mp4)."),
+    ] = None,
 ) -> None:
     """Evaluate a trained agent with deterministic actions on fixed seeds."""
 
@@ -424,11 +444,15 @@ def evaluate_run(
         print(f"{run}: not a finished run directory (no summary.json)", file=sys.stderr)
         raise typer.Exit(INPUT_ERROR)
     with user_errors():
-        cfg, agent, env = load_run(run, scenario)
+        if video is not None:
+            _writable(Path(video) / "episode-0.mp4")
+        cfg, agent, env = load_run(run, scenario, "rgb_array" if video else None)
     target = Path(out) if out else run if scenario is None else run / f"eval-{env.scenario.name}"
     with user_errors():
         _writable(target / "eval.json")
-        result = evaluate(env, agent, episodes=episodes, out=target)
+        result = evaluate(
+            env, agent, episodes=episodes, out=target, video_dir=Path(video) if video else None
+        )
     env.close()
     m = result["mean"]
     console.print(

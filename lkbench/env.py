@@ -19,7 +19,8 @@ import numpy as np
 
 from lkbench import scenario as scenario_io
 from lkbench.backends import make_backend
-from lkbench.errors import InputError
+from lkbench.errors import InputError, require_display
+from lkbench.render import TopDownRenderer
 from lkbench.rewards import DEFAULT_REWARD, reward_function
 from lkbench.scenario import Scenario
 from lkbench.scr import SCRAdapter, SCRState, beams_problem, feature_set
@@ -35,7 +36,7 @@ _BOUNDS = tuple(zip(ACTION_LOW.tolist(), ACTION_HIGH.tolist(), strict=True))
 class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
     """Drive a scenario's track; reward, termination and observation by name."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 5}
 
     def __init__(
         self,
@@ -49,6 +50,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         stuck_speed_kmh: float | None = None,
         beams_deg: Sequence[float] | None = None,
         backend_options: dict[str, Any] | None = None,
+        render_mode: str | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
@@ -57,7 +59,15 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         scenario's <sensors>; ``max_steps``
         overrides its step limit; the stuck numbers override the scheme's grace period
         and speed threshold. ``backend_options`` go to the backend (SUMO: ``gui``).
+        ``render_mode``: ``rgb_array`` (top-down frames of the track, the same on every
+        backend, for videos: gymnasium's RecordVideo works) or ``human`` (SUMO: sumo-gui,
+        as ``gui=True``; highway-env: a matplotlib window, drawn every step).
         """
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise InputError(
+                f"render_mode {render_mode!r}: choose from {self.metadata['render_modes']} or None"
+            )
+        self.render_mode = render_mode
         self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         self.termination = termination_scheme(termination).with_options(
             stuck_grace_steps, stuck_speed_kmh
@@ -70,7 +80,13 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         if problem:  # before the backend: a SUMO start costs a second
             raise InputError(f"beams_deg: {problem}")
         self.max_steps = max_steps or self.scenario.episode.max_steps
-        self.backend = make_backend(self.scenario, **(backend_options or {}))
+        self.metadata = {**self.metadata, "render_fps": self.scenario.episode.policy_frequency}
+        options = dict(backend_options or {})
+        if render_mode == "human" and self.scenario.backend == "sumo":
+            options["gui"] = True
+        elif render_mode == "human":
+            require_display("a highway-env window (render_mode='human')")
+        self.backend = make_backend(self.scenario, **options)
         self.track = self.backend.track
         self.adapter = SCRAdapter(
             self.track, tuple(float(a) for a in beams), sensors.noisy if noisy is None else noisy
@@ -82,6 +98,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._steps = 0
         self._warned_clip = False
         self.state: SCRState | None = None
+        self._renderer: TopDownRenderer | None = None
+        self._window: Any = None
+        self._beams_deg = tuple(float(a) for a in beams)
 
     @property
     def feature_names(self) -> tuple[str, ...]:
@@ -102,6 +121,12 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.features.encode(self.state), {"scr": self.state, "termination": None}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        result = self._step(action)
+        if self.render_mode == "human":
+            self.render()
+        return result
+
+    def _step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         steer, accel, brake = self._inside_the_action_space(_controls(action, self._steps))
         self.backend.step(steer, accel, brake, abs(self.state.trackPos) > 1.0)
         self._steps += 1
@@ -138,8 +163,39 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         return clipped
 
+    def render(self) -> np.ndarray | None:
+        """The current frame (``rgb_array``), or draw it in the window (``human``)."""
+        if self.render_mode is None or self.state is None:
+            return None
+        if self.render_mode == "human" and self.scenario.backend == "sumo":
+            return None  # sumo-gui draws itself every simulation step
+        if self._renderer is None:
+            self._renderer = TopDownRenderer(self.track, self._beams_deg)
+        frame = self._renderer.frame(self.state, self.backend.opponents())
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def _show(self, frame: np.ndarray) -> None:
+        import matplotlib.pyplot as plt
+
+        if self._window is None:
+            plt.ion()
+            _figure, axes = plt.subplots(num=f"lkbench: {self.scenario.name}")
+            axes.set_axis_off()
+            self._window = axes.imshow(frame)
+        else:
+            self._window.set_data(frame)
+        plt.pause(self.scenario.episode.policy_dt)
+
     def close(self) -> None:
         self.backend.close()
+        if self._window is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._window.figure)
+            self._window = None
 
 
 def _controls(action: np.ndarray, step: int) -> tuple[float, float, float]:

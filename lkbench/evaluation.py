@@ -20,6 +20,7 @@ from lkbench.env import LaneKeepingEnv
 from lkbench.errors import InputError
 from lkbench.metrics import EpisodeMetrics
 from lkbench.records import write_json
+from lkbench.render import write_video
 from lkbench.scr import SCRState
 
 #: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
@@ -59,13 +60,17 @@ def run_episode(
     max_steps: int | None = None,
     record: bool = False,
     on_step: StepHook | None = None,
+    frames: list[np.ndarray] | None = None,
 ) -> EpisodeRecord:
     """Run one episode of ``policy`` from ``env.reset(seed=seed)``.
 
     ``record`` keeps the trajectory and observations; ``on_step(step, state)`` is
-    called after every step (progress bars).
+    called after every step (progress bars); ``frames`` receives ``env.render()`` after
+    the reset and every step (an env made with ``render_mode="rgb_array"``: videos).
     """
     obs, info = env.reset(seed=seed)
+    if frames is not None:
+        frames.append(env.render())
     metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
     limit = max_steps or env.max_steps
     worst = 0.0
@@ -96,6 +101,8 @@ def run_episode(
             )
         if on_step is not None:
             on_step(step, state)
+        if frames is not None:
+            frames.append(env.render())
         if terminated or truncated:
             break
     rec.summary = metrics.summary()
@@ -109,16 +116,26 @@ def evaluate(
     episodes: int = 3,
     out: Path | None = None,
     on_step: StepHook | None = None,
+    video_dir: Path | None = None,
 ) -> dict:
     """Evaluate a policy on fixed seeds with deterministic actions; the leaderboard's
     only source of numbers. Writes ``eval.json`` and ``trajectory.csv`` (episode 0)
-    into ``out`` when given.
+    into ``out`` when given, and a video of each episode (``episode-<k>.mp4``) into
+    ``video_dir`` (the env must render ``rgb_array``).
     """
     _check_observations(env, policy)
-    records = [
-        run_episode(env, policy, EVAL_SEED_BASE + k, record=(k == 0), on_step=on_step)
-        for k in range(episodes)
-    ]
+    if video_dir is not None and env.render_mode != "rgb_array":
+        raise InputError("videos need an env made with render_mode='rgb_array'")
+    records = []
+    for k in range(episodes):
+        frames: list[np.ndarray] | None = [] if video_dir is not None else None
+        seed = EVAL_SEED_BASE + k
+        records.append(
+            run_episode(env, policy, seed, record=k == 0, on_step=on_step, frames=frames)
+        )
+        if frames is not None:
+            fps = env.metadata["render_fps"]
+            write_video(frames, Path(video_dir) / f"episode-{k}.mp4", fps)
     learned = env.scenario.episode.learned_laps
     rows = []
     for rec in records:

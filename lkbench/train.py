@@ -60,8 +60,10 @@ class TrainConfig:
     tensorboard: str | None = None
 
 
-def make_env(cfg: dict[str, Any] | TrainConfig, scenario: str | None = None) -> LaneKeepingEnv:
-    """The env of a run configuration (optionally on another scenario)."""
+def make_env(
+    cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
+) -> LaneKeepingEnv:
+    """The env of a run configuration (optionally on another scenario, or rendering)."""
     c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
     sc = scenario_io.load(scenario or c["scenario"])
     if c.get("learned_laps"):
@@ -74,6 +76,7 @@ def make_env(cfg: dict[str, Any] | TrainConfig, scenario: str | None = None) -> 
         features=c.get("features"),
         reward=c["reward"],
         max_steps=c.get("max_episode_steps"),
+        render_mode=render_mode,
     )
 
 
@@ -228,15 +231,15 @@ def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
 
 
 def load_run(
-    run_dir: Path, scenario: str | None = None
+    run_dir: Path, scenario: str | None = None, render_mode: str | None = None
 ) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
     """A finished run's config, its trained agent, and the env it drives: the run's own
-    scenario, or ``scenario`` (same feature set); the caller closes the env."""
+    scenario, or ``scenario`` (with the run's feature set); the caller closes the env."""
     cfg = read_json(run_dir / "config.json")
     check_sensor_convention(cfg, run_dir)
     algo = algorithm(cfg["algo"])
     params = algo.params(**cfg["hyperparameters"])
-    env = make_env(cfg, scenario)
+    env = make_env(cfg, scenario, render_mode)
     try:
         return cfg, algo.load(run_dir, env, params), env
     except BaseException:

@@ -24,7 +24,6 @@ from __future__ import annotations
 import atexit
 import contextlib
 import math
-import os
 from typing import Any
 
 import numpy as np
@@ -33,7 +32,7 @@ from traci.constants import VAR_ANGLE, VAR_POSITION
 from lkbench.backends.base import BackendBase, EgoReading, ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
 from lkbench.dynamics import VehicleState
-from lkbench.errors import InputError
+from lkbench.errors import require_display
 from lkbench.scenario import Scenario
 
 EGO = "ego"
@@ -57,11 +56,8 @@ class SumoBackend(BackendBase):
     """A scenario on a SUMO network with SUMO opponents."""
 
     def __init__(self, scenario: Scenario, gui: bool = False) -> None:
-        if gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-            raise InputError(
-                "sumo-gui needs a display and there is none (DISPLAY is not set); "
-                "run without --gui, or under a virtual display: xvfb-run -a lkbench ..."
-            )
+        if gui:
+            require_display("sumo-gui (--gui, render_mode='human')")
         self.network = build_network(scenario)
         road = track_from_network(self.network, scenario.source)
         super().__init__(scenario, road.track, road.lane_count)
