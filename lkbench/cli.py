@@ -15,6 +15,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -605,7 +606,9 @@ def _print_grid(cells, directory, workers: int) -> None:
         st = status(directory / cell.cell_id)
         if st is not Status.FINISHED:
             todo += cell.estimate_seconds()
-        table.add_row(cell.label, f"{cell.steps:,}", _duration(cell.estimate_seconds()), st.value)
+        table.add_row(
+            escape(cell.label), f"{cell.steps:,}", _duration(cell.estimate_seconds()), st.value
+        )
     console.print(table)
     console.print(f"estimated time left on {workers} workers: {_duration(todo / workers)}")
 

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -42,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from lkbench import scenario as scenario_io
-from lkbench.bench.cells import RECORD, Status, status
+from lkbench.bench.cells import RECORD, Status, overrides_label, status
 from lkbench.records import read_json
 from lkbench.stats import iqm, stratified_bootstrap_ci
 
@@ -95,13 +94,6 @@ class Run:
 
 def contestant(algo: str, overrides: str) -> str:
     return algo if overrides == "-" else f"{algo} [{overrides}]"
-
-
-def overrides_label(hp: dict[str, Any]) -> str:
-    """``key=value; ...`` in key order (JSON values), ``-`` when there are none."""
-    if not hp:
-        return "-"
-    return "; ".join(f"{k}={json.dumps(v, sort_keys=True)}" for k, v in sorted(hp.items()))
 
 
 @dataclass

@@ -72,7 +72,8 @@ class Cell:
 
     @property
     def label(self) -> str:
-        return f"{self.algo} {self.scenario_name} {self.termination} {self.reward} seed {self.seed}"
+        algo = self.algo if not self.hp else f"{self.algo} [{overrides_label(self.hp)}]"
+        return f"{algo} {self.scenario_name} {self.termination} {self.reward} seed {self.seed}"
 
     def estimate_seconds(self) -> float:
         return estimate_cell_seconds(
@@ -81,6 +82,13 @@ class Cell:
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self) | {"cell_id": self.cell_id}
+
+
+def overrides_label(hp: dict[str, Any]) -> str:
+    """``key=value; ...`` in key order (JSON values), ``-`` when there are none."""
+    if not hp:
+        return "-"
+    return "; ".join(f"{k}={json.dumps(v, sort_keys=True)}" for k, v in sorted(hp.items()))
 
 
 def expand(suite: Suite) -> list[Cell]:

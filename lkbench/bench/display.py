@@ -8,6 +8,7 @@ from typing import Any
 
 from rich.console import Console, Group
 from rich.live import Live
+from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
@@ -37,7 +38,7 @@ def panel(state: BenchState) -> Group:
         p = progress_of(cs)
         steps = f"{p['step']:,}/{p['steps']:,}" if p else "starting"
         table.add_row(
-            cs.cell.label,
+            escape(cs.cell.label),
             str(p.get("episode", "-")),
             str(p.get("best_laps", "-")),
             steps,
@@ -73,7 +74,8 @@ class BenchDisplay:
         for cs in finished[self._reported :]:
             outcome = "failed" if cs in state.failed else "done"
             self.console.print(
-                f"{outcome}: {cs.cell.label} in {_clock(cs.duration or 0)}  |  {headline(state)}",
+                f"{outcome}: {escape(cs.cell.label)} in {_clock(cs.duration or 0)}  |  "
+                f"{headline(state)}",
                 soft_wrap=True,
             )
         self._reported = len(finished)
@@ -85,15 +87,16 @@ class BenchDisplay:
 def summary_table(rows: list[dict[str, Any]], title: str) -> Table:
     table = Table(title=title)
     for column in (
-        "scenario", "algorithm", "termination", "converged", "median episodes",
+        "scenario", "algorithm", "termination", "reward", "converged", "median episodes",
         "eval laps", "mean |trackPos|",
     ):  # fmt: skip
         table.add_column(column)
     for r in rows:
         table.add_row(
             r["scenario"],
-            r["algo"],
+            escape(r["algo"]),
             r["termination"],
+            r["reward"],
             r["converged"],
             "-" if r["median_episodes"] is None else f"{r['median_episodes']:g}",
             f"{r['eval_laps']:.1f}",
@@ -105,14 +108,14 @@ def summary_table(rows: list[dict[str, Any]], title: str) -> Table:
 def markdown_table(rows: list[dict[str, Any]]) -> str:
     """The same table in Markdown (``--markdown``: what the README shows)."""
     lines = [
-        "| scenario | algorithm | termination | converged | median episodes | eval laps "
+        "| scenario | algorithm | termination | reward | converged | median episodes | eval laps "
         "| mean \\|trackPos\\| |",
-        "|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         median = "-" if r["median_episodes"] is None else f"{r['median_episodes']:g}"
         lines.append(
-            f"| {r['scenario']} | {r['algo']} | {r['termination']} | {r['converged']} | "
-            f"{median} | {r['eval_laps']:.1f} | {r['mean_abs_track_pos']:.3f} |"
+            f"| {r['scenario']} | {r['algo']} | {r['termination']} | {r['reward']} | "
+            f"{r['converged']} | {median} | {r['eval_laps']:.1f} | {r['mean_abs_track_pos']:.3f} |"
         )
     return "\n".join(lines)

@@ -20,7 +20,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lkbench.bench.cells import CELL, ERROR, LOG, PROGRESS, Cell, Status, read_record, status
+from lkbench.bench.cells import (
+    CELL,
+    ERROR,
+    LOG,
+    PROGRESS,
+    Cell,
+    Status,
+    overrides_label,
+    read_record,
+    status,
+)
 from lkbench.bench.executors import Executor
 from lkbench.bench.suites import Suite
 from lkbench.errors import InputError
@@ -209,14 +219,16 @@ def finished_records(states: list[CellState]) -> list[dict[str, Any]]:
 
 
 def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per (scenario, algorithm, scheme): seeds converged, median episodes to
-    converge (of the converged seeds), mean evaluation laps and |trackPos|."""
-    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
+    """Per (scenario, algorithm with its overrides, scheme, reward): seeds converged,
+    median episodes to converge (of the converged seeds), mean evaluation laps and
+    |trackPos|."""
+    groups: dict[tuple[str, str, str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in records:
-        s = r["summary"]
-        groups[(s["scenario"], s["algo"], s["termination"])].append(r)
+        s, cell = r["summary"], r["cell"]
+        algo = s["algo"] if not cell["hp"] else f"{s['algo']} [{overrides_label(cell['hp'])}]"
+        groups[(s["scenario"], algo, s["termination"], cell["reward"])].append(r)
     rows = []
-    for (scenario, algo, termination), group in sorted(groups.items()):
+    for (scenario, algo, termination, reward), group in sorted(groups.items()):
         converged = [  # episodes up to and including the first that learned
             r["summary"]["converged_episode"] + 1
             for r in group
@@ -227,6 +239,7 @@ def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "scenario": scenario,
                 "algo": algo,
                 "termination": termination,
+                "reward": reward,
                 "converged": f"{len(converged)}/{len(group)}",
                 "median_episodes": statistics.median(converged) if converged else None,
                 "eval_laps": statistics.fmean(r["eval"]["mean"]["laps"] for r in group),
