@@ -19,6 +19,8 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from lkbench.agents.registry import ALGORITHMS
+from lkbench.checkpoints import CHECKPOINT_EVERY_S
 from lkbench.errors import InputError
 from lkbench.rewards import DEFAULT_REWARD, REWARDS
 from lkbench.scenario import ProblemsError, ScenarioError
@@ -301,9 +303,13 @@ def drive(
 
 @app.command()
 def train(
-    algo: Annotated[str, typer.Option(help="qlearn, dqn, dqn-noreplay, ddac, td3, sac.")],
-    scenario: Annotated[str, typer.Option(help="Bundled scenario name or scenario file.")],
     out: Annotated[str, typer.Option(help="Run directory to write.")],
+    algo: Annotated[
+        str | None, typer.Option(help=f"Algorithm: {', '.join(ALGORITHMS)} (lkbench algos).")
+    ] = None,
+    scenario: Annotated[
+        str | None, typer.Option(help="Bundled scenario name or scenario file.")
+    ] = None,
     termination: Annotated[
         str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
     ] = "none",
@@ -328,26 +334,43 @@ def train(
     force: Annotated[
         bool, typer.Option(help="Delete an existing run directory at --out first.")
     ] = False,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            help="Continue the killed run at --out from its last checkpoint, with its "
+            "recorded configuration (the episodes before the checkpoint are kept)."
+        ),
+    ] = False,
+    checkpoint_every: Annotated[
+        float,
+        typer.Option(min=0, help="Seconds between checkpoints (taken at episode ends)."),
+    ] = CHECKPOINT_EVERY_S,
 ) -> None:
     """Train one agent; write config.json, episodes.csv, the model and summary.json.
 
     An existing non-empty --out is refused (a run directory never mixes two runs)
-    unless --force deletes it first."""
+    unless --force deletes it first, or --resume continues it. A checkpoint (model,
+    replay memory, random generators, episodes so far) is written atomically every
+    --checkpoint-every seconds, so a killed run loses at most that much."""
+    import dataclasses
     import shutil
 
     from lkbench.agents import one_torch_thread
 
     one_torch_thread()  # before torch loads
     from lkbench.agents.base import TrainingDiverged, parse_overrides
-    from lkbench.train import TrainConfig
+    from lkbench.train import TrainConfig, resume_config
     from lkbench.train import train as train_cell
 
     target = Path(out)
-    if target.exists() and (not target.is_dir() or any(target.iterdir())):
+    if resume and force:
+        print("--resume continues a run and --force deletes it: choose one", file=sys.stderr)
+        raise typer.Exit(INPUT_ERROR)
+    if not resume and target.exists() and (not target.is_dir() or any(target.iterdir())):
         if not force:
             print(
                 f"{target}: exists and is not an empty directory; choose another --out, "
-                "or --force to delete it first",
+                "--resume to continue a killed run, or --force to delete it first",
                 file=sys.stderr,
             )
             raise typer.Exit(INPUT_ERROR)
@@ -356,20 +379,37 @@ def train(
         else:
             target.unlink()
     with user_errors():
-        _can_create(target / "config.json")
-        config = TrainConfig(
-            algo=algo,
-            scenario=scenario,
-            out=Path(out),
-            termination=termination,
-            seed=seed,
-            steps=steps,
-            hp=parse_overrides(hp or []),
-            features=features,
-            reward=reward,
-            learned_laps=learned_laps,
-            max_episode_steps=max_episode_steps,
-            tensorboard=tensorboard,
+        if resume:
+            config = dataclasses.replace(resume_config(target), checkpoint_every_s=checkpoint_every)
+            if algo not in (None, config.algo) or scenario not in (None, config.scenario):
+                raise InputError(
+                    f"{target}: recorded as {config.algo} on {config.scenario}; --resume "
+                    "continues it as recorded (leave --algo and --scenario out)"
+                )
+        else:
+            if algo is None or scenario is None:
+                raise InputError("--algo and --scenario are needed (or --resume a run)")
+            _can_create(target / "config.json")
+            config = TrainConfig(
+                algo=algo,
+                scenario=scenario,
+                out=Path(out),
+                termination=termination,
+                seed=seed,
+                steps=steps,
+                hp=parse_overrides(hp or []),
+                features=features,
+                reward=reward,
+                learned_laps=learned_laps,
+                max_episode_steps=max_episode_steps,
+                tensorboard=tensorboard,
+                checkpoint_every_s=checkpoint_every,
+            )
+        algo, scenario, termination, seed = (
+            config.algo,
+            config.scenario,
+            config.termination,
+            config.seed,
         )
         with _training_progress() as progress:
             task = progress.add_task(f"{algo} on {scenario}", total=steps, episodes=0, laps=0)
@@ -397,7 +437,7 @@ def train(
                     )
 
             try:
-                summary = train_cell(config, on_step=show)
+                summary = train_cell(config, on_step=show, resume=resume)
             except TrainingDiverged as err:
                 print(f"error: training diverged: {err}", file=sys.stderr)
                 raise typer.Exit(1) from None

@@ -23,6 +23,7 @@ import numpy as np
 from lkbench import scenario as scenario_io
 from lkbench.agents.base import load_hyperparameters
 from lkbench.agents.registry import algorithm
+from lkbench.checkpoints import CHECKPOINT_EVERY_S, Checkpointer, latest
 from lkbench.env import LaneKeepingEnv
 from lkbench.errors import InputError
 from lkbench.metrics import EpisodeMetrics
@@ -58,6 +59,8 @@ class TrainConfig:
     max_episode_steps: int | None = None
     """Episode step limit; None takes the scenario's."""
     tensorboard: str | None = None
+    checkpoint_every_s: float = CHECKPOINT_EVERY_S
+    """Wall seconds between checkpoints (taken at episode ends; 0: every episode)."""
 
 
 def make_env(
@@ -88,16 +91,33 @@ class EpisodeLog(gym.Wrapper):
         env: LaneKeepingEnv,
         path: Path,
         on_episode: Callable[[dict[str, Any]], None] | None = None,
+        kept: list[dict[str, Any]] | None = None,
+        total_steps: int = 0,
+        wall_time_s: float = 0.0,
     ) -> None:
+        """``kept``: the rows of a resumed run's finished episodes (rewritten first,
+        dropping any row after its checkpoint), at ``total_steps`` and ``wall_time_s``."""
         super().__init__(env)
         self._file = path.open("w", newline="")
         self._writer = csv.DictWriter(self._file, fieldnames=EPISODE_FIELDS)
         self._writer.writeheader()
+        self._writer.writerows(kept or [])
+        self._file.flush()
         self._on_episode = on_episode
-        self._episode = 0
-        self._total_steps = 0
-        self._start = time.perf_counter()
+        self._episode = len(kept or [])
+        self._total_steps = total_steps
+        self._start = time.perf_counter() - wall_time_s
+        self.ended = False
+        """Whether the last step ended an episode (checkpoints are taken then)."""
         self._metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+
+    @property
+    def episodes(self) -> int:
+        return self._episode
+
+    @property
+    def wall_time_s(self) -> float:
+        return time.perf_counter() - self._start
 
     def reset(self, **kwargs: Any):
         self._metrics = EpisodeMetrics(self.env.unwrapped.scenario.episode.policy_dt)
@@ -107,7 +127,8 @@ class EpisodeLog(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._total_steps += 1
         self._metrics.update(info["scr"], float(action[0]), reward, info["termination"])
-        if terminated or truncated:
+        self.ended = terminated or truncated
+        if self.ended:
             row = {k: v for k, v in self._metrics.summary().items() if k in EPISODE_FIELDS}
             row.update(
                 episode=self._episode,
@@ -150,46 +171,72 @@ class Convergence:
 def train(
     config: TrainConfig,
     on_step: Callable[[int, Convergence], None] | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
-    """Train one cell into ``config.out``; return the summary (also summary.json)."""
+    """Train one cell into ``config.out``; return the summary (also summary.json).
+
+    ``resume`` continues a killed run of the same configuration (:func:`resume_config`)
+    from its last checkpoint, keeping the episodes finished before it."""
     algo = algorithm(config.algo)
     if config.tensorboard:
         _require_tensorboard()
+    out = Path(config.out)
+    checkpoint, state = latest(out) if resume else (None, None)
     env = make_env(config)
     params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
     total = config.steps or params.total_steps
     params = dataclasses.replace(params, total_steps=total)  # the record says the budget used
-    out = Path(config.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").unlink(missing_ok=True)
-    resolved = dataclasses.asdict(config) | {
-        "out": str(out),
-        "steps": total,
-        "scenario_file": env.scenario.source,
-        "features": env.features.name,
-        "learned_laps": env.scenario.episode.learned_laps,
-        "max_episode_steps": env.max_steps,
-        "hyperparameters": dataclasses.asdict(params),
-        "sensor_convention": SENSOR_CONVENTION,
-    }
-    write_json(out / "config.json", resolved | {"run": run_info()})
+    if state is None:
+        resolved = dataclasses.asdict(config) | {
+            "out": str(out),
+            "steps": total,
+            "scenario_file": env.scenario.source,
+            "features": env.features.name,
+            "learned_laps": env.scenario.episode.learned_laps,
+            "max_episode_steps": env.max_steps,
+            "hyperparameters": dataclasses.asdict(params),
+            "sensor_convention": SENSOR_CONVENTION,
+        }
+        write_json(out / "config.json", resolved | {"run": run_info()})
+        kept: list[dict[str, Any]] = []
+    else:
+        recorded = read_json(out / "config.json")
+        resumed = {"at_step": state.step, "episodes_kept": state.episodes, "run": run_info()}
+        recorded["resumed"] = [*recorded.get("resumed", []), resumed]
+        write_json(out / "config.json", recorded)
+        kept = _episode_rows(out / "episodes.csv")[: state.episodes]
 
     convergence = Convergence(env.scenario.episode.learned_laps, total)
-    logged = EpisodeLog(env, out / "episodes.csv", convergence)
-    agent = algo.make(logged, params, config.seed, config.tensorboard)
+    for row in kept:
+        convergence(row)
+    start_step = state.step if state else 0
+    logged = EpisodeLog(
+        env, out / "episodes.csv", convergence, kept, start_step, state.wall_time_s if state else 0
+    )
+    if checkpoint is None:
+        agent = algo.make(logged, params, config.seed, config.tensorboard)
+    else:
+        agent = algo.load(checkpoint, logged, params)
+        agent.restore_checkpoint(checkpoint)
+        env.np_random.bit_generator.state = state.env_rng
+    checkpoints = Checkpointer(out, agent, env, config.checkpoint_every_s)
     start = time.perf_counter()
 
     def callback(step: int) -> bool:
         if on_step is not None:
             on_step(step, convergence)
+        checkpoints.after_step(step, logged.episodes, logged.ended, logged.wall_time_s)
         return True
 
     try:
-        agent.learn(total, callback)
+        agent.learn(total, callback, start_step)
     finally:
         logged.close()
     elapsed = time.perf_counter() - start
     model = agent.save(out)
+    checkpoints.remove()
     summary = {
         "algo": config.algo,
         "scenario": env.scenario.name,
@@ -201,12 +248,40 @@ def train(
         "converged_episode": convergence.episode,
         "converged_step": convergence.step,
         "best_laps": convergence.best_laps,
-        "wall_time_s": round(elapsed, 2),
-        "steps_per_s": round(total / elapsed, 1),
+        "wall_time_s": round(logged.wall_time_s, 2),
+        "steps_per_s": round((total - start_step) / elapsed, 1),
         "model": model.name,
     }
     write_json(out / "summary.json", summary)
     return summary
+
+
+def resume_config(run_dir: Path) -> TrainConfig:
+    """The configuration a run directory was started with (for ``train --resume``)."""
+    if (run_dir / "summary.json").is_file():
+        raise InputError(f"{run_dir}: the run has finished (summary.json); nothing to resume")
+    if not (run_dir / "config.json").is_file():
+        raise InputError(f"{run_dir}: not a run directory (no config.json) to resume")
+    recorded = read_json(run_dir / "config.json")
+    names = {f.name for f in dataclasses.fields(TrainConfig)}
+    return TrainConfig(**{k: v for k, v in recorded.items() if k in names} | {"out": run_dir})
+
+
+_INT_FIELDS = ("episode", "steps", "total_steps", "laps")
+_TEXT_FIELDS = ("cause",)
+
+
+def _episode_rows(path: Path) -> list[dict[str, Any]]:
+    """The rows of an episodes.csv, with their numbers as numbers."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [
+        {
+            k: v if k in _TEXT_FIELDS else int(v) if k in _INT_FIELDS else float(v)
+            for k, v in row.items()
+        }
+        for row in rows
+    ]
 
 
 def _require_tensorboard() -> None:

@@ -5,6 +5,9 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -318,6 +321,43 @@ def test_train_refuses_an_existing_run_directory_unless_forced(tmp_path):
     assert not (run / "eval.json").exists() and (run / "summary.json").is_file()
     config = json.loads((run / "config.json").read_text())
     assert config["steps"] == 50 and config["hyperparameters"]["total_steps"] == 50
+
+
+@pytest.mark.parametrize(
+    "algo,steps,hp", [("qlearn", 60_000, []), ("dqn", 5_000, ["--hp", "learning_starts=100"])]
+)
+def test_kill_9_during_training_then_resume_finishes_the_run(tmp_path, algo, steps, hp):
+    """A run killed with SIGKILL continues from its last checkpoint with --resume; the
+    episodes finished before the checkpoint are kept as they were written."""
+    run = tmp_path / "run"
+    args = ["train", "--algo", algo, "--scenario", "racetrack", "--out", str(run), "--steps",
+            str(steps), "--max-episode-steps", "100", "--checkpoint-every", "0", *hp]  # fmt: skip
+    proc = subprocess.Popen([sys.executable, "-m", "lkbench", *args], stderr=subprocess.DEVNULL)
+    state = run / "checkpoint" / "state.json"
+    deadline = time.monotonic() + 120
+    while not (state.is_file() and json.loads(state.read_text())["episodes"] >= 4):
+        assert proc.poll() is None and time.monotonic() < deadline, "no checkpoint in time"
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    assert not (run / "summary.json").exists()
+    checkpoint = run / ("checkpoint" if state.is_file() else "checkpoint.old")
+    kept = json.loads((checkpoint / "state.json").read_text())["episodes"]
+    before = _episodes(run)[:kept]
+    assert len(before) == kept
+    busy = run_cli(*args)
+    assert busy.returncode == 2 and "--resume" in busy.stderr
+    resumed = run_cli("train", "--resume", "--out", str(run))
+    assert resumed.returncode == 0, resumed.stderr
+    rows = _episodes(run)
+    assert rows[:kept] == before and len(rows) > kept
+    assert [int(r["episode"]) for r in rows] == list(range(len(rows)))
+    assert steps - 100 <= int(rows[-1]["total_steps"]) <= steps
+    config = json.loads((run / "config.json").read_text())
+    assert config["resumed"][0]["episodes_kept"] == kept
+    assert (run / "summary.json").is_file() and not (run / "checkpoint").exists()
+    again = run_cli("train", "--resume", "--out", str(run))
+    assert again.returncode == 2 and "nothing to resume" in again.stderr
 
 
 def test_an_internal_error_keeps_its_traceback_and_exits_1(tmp_path):

@@ -33,14 +33,25 @@ class TrainingDiverged(RuntimeError):
 class Agent(Protocol):
     """A learning agent: trains on an env, then acts deterministically."""
 
-    def learn(self, total_steps: int, callback: StepCallback) -> None:
-        """Train for ``total_steps`` env steps (the env was given at construction)."""
+    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
+        """Train up to ``total_steps`` env steps in all (the env was given at
+        construction); ``start_step`` > 0 continues a restored checkpoint, with the
+        exploration schedules where they were."""
 
     def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
         """The deterministic SCR action (steer, accel, brake) for an observation."""
 
     def save(self, directory: Path) -> Path:
         """Write the model into ``directory``; return the file."""
+
+    def save_checkpoint(self, directory: Path) -> None:
+        """Write what continuing needs: the model (as ``save``), the replay memory
+        where there is one, the learner's random generators. Called inside ``learn``
+        (from the callback), between two steps."""
+
+    def restore_checkpoint(self, directory: Path) -> None:
+        """Take back what ``save_checkpoint`` wrote beside the model (the registry's
+        loader has read the model from the same directory)."""
 
 
 def load_hyperparameters(

@@ -23,7 +23,12 @@ import numpy as np
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import QLearningParams
 from lkbench.agents.tiles import ActionTiles, state_tiles
+from lkbench.records import read_json, write_json
 from lkbench.scr import SCRState
+
+MODEL_FILE = "qlearn.npz"
+#: The exploration generator's state in a checkpoint.
+RNG_FILE = "rng.json"
 
 
 class QLearningAgent:
@@ -55,13 +60,13 @@ class QLearningAgent:
         frac = min(1.0, step / span)
         return p.epsilon_start + frac * (p.epsilon_end - p.epsilon_start)
 
-    def learn(self, total_steps: int, callback: StepCallback) -> None:
+    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
         p = self.params
         env = self.env
         step_size = p.alpha / p.tilings
-        obs, _ = env.reset(seed=self.seed)
+        obs, _ = env.reset(seed=self.seed) if start_step == 0 else env.reset()
         tiles = self._tiles(obs)
-        for step in range(1, total_steps + 1):
+        for step in range(start_step + 1, total_steps + 1):
             q = self.weights[tiles].sum(axis=0)
             if self.rng.uniform() < self._epsilon(step, total_steps):
                 a = int(self.rng.integers(self.actions.n))
@@ -84,9 +89,16 @@ class QLearningAgent:
                 return
 
     def save(self, directory: Path) -> Path:
-        path = directory / "qlearn.npz"
+        path = directory / MODEL_FILE
         np.savez_compressed(path, weights=self.weights, params=json.dumps(asdict(self.params)))
         return path
+
+    def save_checkpoint(self, directory: Path) -> None:
+        self.save(directory)
+        write_json(directory / RNG_FILE, self.rng.bit_generator.state)
+
+    def restore_checkpoint(self, directory: Path) -> None:
+        self.rng.bit_generator.state = read_json(directory / RNG_FILE)
 
 
 def make_qlearn(
@@ -101,5 +113,5 @@ def load_qlearn(
 ) -> QLearningAgent:
     """A saved Q-learning agent (the registry's loader)."""
     agent = QLearningAgent(env, params, seed=0)
-    agent.weights = np.load(directory / "qlearn.npz")["weights"]
+    agent.weights = np.load(directory / MODEL_FILE)["weights"]
     return agent

@@ -36,6 +36,7 @@ from lkbench.errors import InputError
 from lkbench.scr import SCRState
 
 MODEL_FILE = "model.zip"
+REPLAY_FILE = "replay_buffer.pkl"
 
 
 class TiledActions(gym.ActionWrapper):
@@ -106,8 +107,14 @@ class SB3Agent:
         self.tiles = tiles
         self.states = states
 
-    def learn(self, total_steps: int, callback: StepCallback) -> None:
-        self.model.learn(total_timesteps=total_steps, callback=_Bridge(callback))
+    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
+        # Continuing: SB3 counts from the loaded model's num_timesteps, so its
+        # exploration and learning-rate schedules resume where they were.
+        self.model.learn(
+            total_timesteps=total_steps - start_step,
+            callback=_Bridge(callback),
+            reset_num_timesteps=start_step == 0,
+        )
 
     def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
         if self.states is not None:
@@ -121,6 +128,17 @@ class SB3Agent:
         path = directory / MODEL_FILE
         self.model.save(path)
         return path
+
+    def save_checkpoint(self, directory: Path) -> None:
+        """The model (with its optimiser and step count) and, for the off-policy
+        learners, the replay memory, as SB3's CheckpointCallback saves them."""
+        self.save(directory)
+        if getattr(self.model, "replay_buffer", None) is not None:
+            self.model.save_replay_buffer(directory / REPLAY_FILE)
+
+    def restore_checkpoint(self, directory: Path) -> None:
+        if (directory / REPLAY_FILE).is_file():
+            self.model.load_replay_buffer(directory / REPLAY_FILE)
 
 
 def _common(params: Any, seed: int, tensorboard: str | None) -> dict[str, Any]:
