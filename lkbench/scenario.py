@@ -237,11 +237,11 @@ def parse(data: bytes, file: str = "<string>", check: bool = True) -> Scenario:
 
 @cache
 def _schema() -> etree.XMLSchema:
-    xsd = etree.parse(str(bundled_dir() / "schema" / "scenario.xsd"), _safe_parser())
+    xsd = etree.parse(str(bundled_dir() / "schema" / "scenario.xsd"), safe_parser())
     return etree.XMLSchema(xsd, attribute_defaults=True)
 
 
-def _safe_parser() -> etree.XMLParser:
+def safe_parser() -> etree.XMLParser:
     return etree.XMLParser(
         resolve_entities=False,
         no_network=True,
@@ -263,7 +263,7 @@ def _parse_and_validate(data: bytes, file: str) -> etree._Element:
                 [Problem(file, line, "DOCTYPE and ENTITY declarations are not allowed")]
             )
     try:
-        doc = etree.fromstring(data, _safe_parser()).getroottree()
+        doc = etree.fromstring(data, safe_parser()).getroottree()
     except etree.XMLSyntaxError as err:
         raise ScenarioError(
             [Problem(file, err.lineno or 0, f"not well-formed XML: {err.msg}")]
@@ -361,38 +361,17 @@ def _default_attributes(tag: str) -> dict[str, str]:
 
 
 def lanes_and_lap(scenario: Scenario) -> tuple[int | None, float | None]:
-    """Lane count and lap length (m) of the track axis, each None while it needs a
-    simulator to know (a SUMO network's length needs netconvert; its lanes are read
-    from the edges file); a highway-env road is built once for both."""
+    """Lane count and lap length (m) of the track axis, each None while unknown before
+    a simulation: a segment track says both itself; any other track is asked of its
+    backend (:func:`lkbench.backends.track_facts`), the one place that knows it."""
     from lkbench.segments import axis_length
 
     track = scenario.track
     if isinstance(track, SegmentTrack):
         return track.lanes, axis_length(track.segments)
-    if isinstance(track, HighwayRoadTrack):
-        from lkbench.backends.highway_roads import HIGHWAY_ROADS, track_from_road
+    from lkbench.backends import track_facts
 
-        road = HIGHWAY_ROADS[track.road](track.lanes)
-        return road.lane_count, track_from_road(road).track.length
-    return _sumo_loop_lanes(scenario, track), None
-
-
-def _sumo_loop_lanes(scenario: Scenario, track: SumoTrack) -> int | None:
-    """The fewest lanes of the loop's edges, read from the plain-XML edges file (SUMO's
-    default is 1 lane); None when an edge takes its lanes from a type file or the file
-    cannot be read (the network's build reports that)."""
-    try:
-        root = etree.parse(str(scenario.directory / track.edges), _safe_parser()).getroot()
-    except (OSError, etree.XMLSyntaxError):
-        return None
-    edges = {e.get("id"): e for e in root.iter("edge")}
-    lanes = []
-    for edge_id in track.loop:
-        edge = edges.get(edge_id)
-        if edge is None or (edge.get("type") and edge.get("numLanes") is None):
-            return None
-        lanes.append(int(edge.get("numLanes", "1")))
-    return min(lanes) if lanes else None
+    return track_facts(scenario)
 
 
 def check_scenario(scenario: Scenario, lines: dict[str, int] | None = None) -> list[Problem]:

@@ -22,6 +22,21 @@ BACKENDS: dict[str, str] = {
 }
 
 
+#: Backend name -> "module:function" answering (lanes, lap length) of a scenario's
+#: track for the scenario checks, each None when it needs a simulation to know.
+TRACK_FACTS: dict[str, str] = {
+    "highway": "lkbench.backends.highway_roads:track_facts",
+    "sumo": "lkbench.backends.sumo_network:track_facts",
+}
+
+
+def track_facts(scenario: Scenario) -> tuple[int | None, float | None]:
+    """Lane count and lap length of a scenario's track, as its backend knows them
+    (without starting a simulation): what the scenario's checks of meaning ask."""
+    module, fn = lookup(TRACK_FACTS, scenario.backend, "backend").split(":")
+    return getattr(import_module(module), fn)(scenario)
+
+
 def make_backend(scenario: Scenario, **options: object) -> Backend:
     """Instantiate the backend a scenario names, with backend-specific options."""
     target = lookup(BACKENDS, scenario.backend, "backend")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 from types import SimpleNamespace
 
 import numpy as np
@@ -23,6 +24,7 @@ from highway_env.road.lane import (
 )
 from highway_env.road.road import RoadNetwork
 
+from lkbench.scenario import HighwayRoadTrack, Scenario
 from lkbench.segments import (
     Arc,
     Pose,
@@ -256,3 +258,19 @@ def _boundary(lane: AbstractLane, side: int, step: float) -> np.ndarray:
     """A lane's right (side -1) or left (+1) boundary as a polyline."""
     s = np.linspace(0.0, lane.length, max(2, math.ceil(lane.length / step) + 1))
     return np.array([lane.position(x, side * lane.width_at(x) / 2.0) for x in s], dtype=float)
+
+
+@cache
+def _named_road_facts(name: str, lanes: int | None) -> tuple[int, float]:
+    road = HIGHWAY_ROADS[name](lanes)
+    return road.lane_count, track_from_road(road).track.length
+
+
+def track_facts(scenario: Scenario) -> tuple[int | None, float | None]:
+    """(lanes, lap length) of a highway-env road for the scenario checks; a named road
+    is built once per process for them (ValueError: a road that does not take that
+    many lanes)."""
+    track = scenario.track
+    if isinstance(track, HighwayRoadTrack):
+        return _named_road_facts(track.road, track.lanes)
+    return None, None

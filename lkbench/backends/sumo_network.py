@@ -22,7 +22,14 @@ import numpy as np
 from lxml import etree
 
 from lkbench.errors import InputError
-from lkbench.scenario import Problem, Scenario, ScenarioError, SegmentTrack, SumoTrack
+from lkbench.scenario import (
+    Problem,
+    Scenario,
+    ScenarioError,
+    SegmentTrack,
+    SumoTrack,
+    safe_parser,
+)
 from lkbench.segments import (
     Arc,
     Clothoid,
@@ -279,3 +286,27 @@ def track_from_network(network: SumoNetwork, file: str = "") -> NetworkTrack:
         pieces.append((right, left))
     track, edge_of_point = track_from_edges(pieces)
     return NetworkTrack(track, edge_of_point, len(net.getEdge(network.loop[0]).getLanes()))
+
+
+def track_facts(scenario: Scenario) -> tuple[int | None, float | None]:
+    """(lanes, lap length) for the scenario checks, without netconvert: the fewest
+    lanes of the loop's edges read from the plain-XML edges file (SUMO's default is
+    1 lane), and no length (it needs the built network). A segment track on SUMO
+    compiles to its segments' lanes; lanes are None when an edge takes them from a
+    type file or the file cannot be read (the network's build reports that)."""
+    track = scenario.track
+    if isinstance(track, SegmentTrack):
+        return track.lanes, None
+    assert isinstance(track, SumoTrack)
+    try:
+        root = etree.parse(str(scenario.directory / track.edges), safe_parser()).getroot()
+    except (OSError, etree.XMLSyntaxError):
+        return None, None
+    edges = {e.get("id"): e for e in root.iter("edge")}
+    lanes = []
+    for edge_id in track.loop:
+        edge = edges.get(edge_id)
+        if edge is None or (edge.get("type") and edge.get("numLanes") is None):
+            return None, None
+        lanes.append(int(edge.get("numLanes", "1")))
+    return (min(lanes) if lanes else None), None
