@@ -1,7 +1,7 @@
 """lkbench: a lane-keeping benchmark for deep RL, after El Sallab et al. (2016).
 
 Importing lkbench registers one gymnasium id per bundled scenario,
-``lkbench/<Scenario>-v1`` (e.g. ``lkbench/Racetrack-v1``); registering twice is safe.
+``lkbench/<Scenario>-v2`` (e.g. ``lkbench/Racetrack-v2``); registering twice is safe.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ __version__ = "0.2.0"
 
 #: Version suffix of every registered id; bump on any change of dynamics,
 #: reward or observation.
-ENV_VERSION = 1  # v1: rangefinders and opponent sectors in SCR's clockwise order
+ENV_VERSION = 2  # v1: SCR's clockwise sensors; v2: default reward penalised
 
 
 def env_id(scenario_name: str) -> str:
-    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v1."""
+    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v2."""
     camel = "".join(part.capitalize() for part in scenario_name.split("-"))
     return f"lkbench/{camel}-v{ENV_VERSION}"
 

@@ -205,7 +205,7 @@ def list_scenarios() -> None:
     from lkbench.backends import make_backend
     from lkbench.scenario import bundled_names, load
 
-    table = Table(title="bundled scenarios", caption="gymnasium id: lkbench/<CamelCaseName>-v1")
+    table = Table(title="bundled scenarios", caption="gymnasium id: lkbench/<CamelCaseName>-v2")
     for col in ("name", "backend"):
         table.add_column(col, no_wrap=True)
     for col in ("lap m", "lanes", "opponents", "curves", "min R m"):

@@ -94,7 +94,9 @@ REWARDS: dict[str, Reward] = {
         Reward("penalised-end", penalised, ending=ENDING_PENALTY),
     )
 }
-DEFAULT_REWARD = "progress"
+#: Chosen by experiment on tuning seeds 0-4 (suites tune-reward, tune-agents,
+#: tune-noreplay-reward; see the README's "Choosing the reward").
+DEFAULT_REWARD = "penalised"
 
 
 def reward_function(name: str) -> Reward:

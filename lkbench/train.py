@@ -28,6 +28,7 @@ from lkbench.env import LaneKeepingEnv
 from lkbench.errors import InputError
 from lkbench.metrics import EpisodeMetrics
 from lkbench.records import read_json, write_json
+from lkbench.rewards import DEFAULT_REWARD
 from lkbench.runinfo import run_info
 from lkbench.scr import SENSOR_CONVENTION
 
@@ -53,7 +54,7 @@ class TrainConfig:
     """Hyperparameter overrides (``--hp key=value``)."""
     features: str | None = None
     """Feature set; None takes the scenario's."""
-    reward: str = "progress"
+    reward: str = DEFAULT_REWARD
     learned_laps: int | None = None
     """Laps that count as learned; None takes the scenario's (quick runs use fewer)."""
     max_episode_steps: int | None = None

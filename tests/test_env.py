@@ -20,7 +20,7 @@ IDS = lkbench.register_envs()
 def test_registration_is_idempotent_and_covers_every_bundled_scenario():
     assert lkbench.register_envs() == IDS
     assert {lkbench.env_id(n) for n in bundled_names()} == set(IDS)
-    assert "lkbench/Racetrack-v1" in IDS
+    assert "lkbench/Racetrack-v2" in IDS
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -36,7 +36,7 @@ def test_same_seed_same_actions_same_observations(name):
 
 
 def test_make_takes_termination_features_and_reward():
-    env = gym.make("lkbench/Racetrack-v1", termination="stuck", features="paper", reward="forward")
+    env = gym.make("lkbench/Racetrack-v2", termination="stuck", features="paper", reward="forward")
     obs, info = env.reset(seed=1)
     assert obs.shape == (2,)
     assert env.unwrapped.termination.name == "stuck"

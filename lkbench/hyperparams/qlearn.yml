@@ -11,3 +11,6 @@ default:
   epsilon_end: 0.02
   epsilon_fraction: 0.15
   steer_tiles: 7
+  # Optimistic: above the returns of driving, so that greedy actions explore (zero
+  # left the agent crawling: tune-agents, 1 of 5 tuning seeds at 10 laps vs 5 of 5).
+  initial_q: 10.0

@@ -7,7 +7,7 @@ algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack, paper-track, sumo-oval, paper-track-sumo]
 seeds: [100, 101, 102, 103, 104]
-reward: progress
+reward: penalised
 steps: {qlearn: 300000, dqn: 150000, dqn-noreplay: 150000, ddac: 150000}
 learned_laps: 10
 eval_episodes: 3

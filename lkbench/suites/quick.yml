@@ -7,7 +7,7 @@ algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack]
 seeds: [100, 101]
-reward: progress
+reward: penalised
 steps: {qlearn: 40000, dqn: 20000, dqn-noreplay: 20000, ddac: 20000}
 max_episode_steps: 1000
 learned_laps: 3

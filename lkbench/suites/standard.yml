@@ -6,7 +6,7 @@ algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack, sumo-oval]
 seeds: [100, 101, 102, 103, 104]
-reward: progress
+reward: penalised
 max_episode_steps: 1000
 learned_laps: 3
 eval_episodes: 3
