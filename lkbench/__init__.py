@@ -22,15 +22,22 @@ def env_id(scenario_name: str) -> str:
 def register_envs() -> list[str]:
     """Register every bundled scenario with gymnasium; return the ids."""
     import gymnasium as gym
+    from gymnasium.envs.registration import WrapperSpec
 
     from lkbench.scenario import bundled_names
 
+    # No max_episode_steps: the env's own step limit (max_steps, the scenario's by
+    # default) names its cause; TimeLimitCause names it for gymnasium's TimeLimit too.
+    cause = WrapperSpec("TimeLimitCause", "lkbench.env:TimeLimitCause", {})
     ids = []
     for name in bundled_names():
         eid = env_id(name)
         if eid not in gym.registry:
             gym.register(
-                id=eid, entry_point="lkbench.env:LaneKeepingEnv", kwargs={"scenario": name}
+                id=eid,
+                entry_point="lkbench.env:LaneKeepingEnv",
+                kwargs={"scenario": name},
+                additional_wrappers=(cause,),
             )
         ids.append(eid)
     return ids

@@ -206,3 +206,20 @@ def _controls(action: np.ndarray, step: int) -> tuple[float, float, float]:
     if not (math.isfinite(steer) and math.isfinite(accel) and math.isfinite(brake)):
         raise ValueError(f"action contains NaN or infinity at step {step}: {list(action)}")
     return steer, accel, brake
+
+
+class TimeLimitCause(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """Names the cause when gymnasium's TimeLimit (``gym.make(id, max_episode_steps=N)``)
+    truncates an episode that the env itself would have gone on with: the env cannot
+    see that wrapper, so this one, registered outside it, sets
+    ``info["termination"] = "time-limit"``."""
+
+    def __init__(self, env: gym.Env) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self)
+        gym.Wrapper.__init__(self, env)
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if truncated and not terminated and info.get("termination") is None:
+            info = {**info, "termination": TIME_LIMIT}
+        return obs, reward, terminated, truncated, info

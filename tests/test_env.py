@@ -49,6 +49,18 @@ def test_make_takes_termination_features_and_reward():
     env.close()
 
 
+def test_gymnasium_time_limit_names_its_cause():
+    env = gym.make("lkbench/Racetrack-v2", max_episode_steps=7)
+    env.reset(seed=0)
+    for step in range(1, 8):
+        _, _, terminated, truncated, info = env.step(np.array([0.0, 0.5, 0.0], dtype=np.float32))
+        assert not terminated
+        assert (truncated, info["termination"]) == (
+            (True, "time-limit") if step == 7 else (False, None)
+        )
+    env.close()
+
+
 @pytest.mark.parametrize(
     "features,size", [("paper", 2), ("lane", 23), ("scr29", 29), ("scr65", 65)]
 )
