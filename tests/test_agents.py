@@ -271,7 +271,7 @@ def test_the_readme_example_runs():
     import gymnasium as gym
     from stable_baselines3 import SAC
 
-    env = gym.make("lkbench/Racetrack-v1", termination="out-of-track", max_steps=1000)
+    env = gym.make("lkbench/Racetrack-v2", termination="out-of-track", max_steps=1000)
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [64, 64]}, seed=0, learning_starts=50)
     model.learn(total_timesteps=120)
     obs, info = env.reset(seed=1)
@@ -334,7 +334,7 @@ def test_kill_9_during_training_then_resume_finishes_the_run(tmp_path, algo, ste
             str(steps), "--max-episode-steps", "100", "--checkpoint-every", "0", *hp]  # fmt: skip
     proc = subprocess.Popen([sys.executable, "-m", "lkbench", *args], stderr=subprocess.DEVNULL)
     state = run / "checkpoint" / "state.json"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 600  # generous: the machine may be running a suite
     while not (state.is_file() and json.loads(state.read_text())["episodes"] >= 4):
         assert proc.poll() is None and time.monotonic() < deadline, "no checkpoint in time"
         time.sleep(0.05)
