@@ -1,10 +1,11 @@
 """The README's lap video: a trained run drives its first full lap, as a GIF.
 
-    python docs/make_lap_video.py RUN_DIR docs/ddac-paper-track.gif
+    python docs/make_lap_video.py RUN_DIR docs/ddac-paper-track.gif [SCENARIO]
 
 The evaluation's first episode (seed 1,000,000, deterministic actions) is driven once
 to find the step that completes the first lap, then again, as deterministic, with
 frames up to that step. Every second frame is kept (a GIF at twice real time).
+SCENARIO drives another scenario than the run's own, with the run's feature set.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from lkbench.render import write_video
 from lkbench.train import load_run
 
 
-def main(run_dir: str, out: str) -> None:
+def main(run_dir: str, out: str, scenario: str | None = None) -> None:
     one_torch_thread()
-    _cfg, agent, env = load_run(Path(run_dir), render_mode="rgb_array")
+    _cfg, agent, env = load_run(Path(run_dir), scenario, render_mode="rgb_array")
     laps: list[int] = []
     run_episode(env, agent, EVAL_SEED_BASE, on_step=lambda step, state: laps.append(state.laps))
     if 1 not in laps:

@@ -717,6 +717,10 @@ def plot_trajectory(
         str, typer.Argument(help="A run directory (after lkbench eval) or a bench cell.")
     ],
     out: Annotated[str | None, typer.Option("-o", "--out", help="PNG file.")] = None,
+    scenario: Annotated[
+        str | None,
+        typer.Option(help="The scenario of an `lkbench eval RUN --scenario S` (its eval-S/)."),
+    ] = None,
 ) -> None:
     """Draw the evaluation's trajectory.csv on the track, coloured by steering."""
 
@@ -725,6 +729,8 @@ def plot_trajectory(
 
     run = Path(run_dir)
     candidates = [run / "trajectory.csv", run / "eval" / "trajectory.csv"]
+    if scenario is not None:
+        candidates = [run / f"eval-{Path(scenario).stem}" / "trajectory.csv"]
     trajectory = next((p for p in candidates if p.is_file()), None)
     config = next(
         (p for p in (run / "config.json", run / "run" / "config.json") if p.is_file()), None
@@ -734,13 +740,15 @@ def plot_trajectory(
               file=sys.stderr)  # fmt: skip
         raise typer.Exit(INPUT_ERROR)
     cfg = read_json(config)
-    target = Path(out) if out else run / "trajectory.png"
+    track = scenario or cfg["scenario"]
+    target = Path(out) if out else trajectory.parent / "trajectory.png"
     with user_errors():
         _writable(target)
         trajectory_figure(
             trajectory,
-            cfg["scenario"],
-            f"{cfg['algo']} on {Path(cfg['scenario']).stem}, seed {cfg['seed']}, "
+            track,
+            f"{cfg['algo']} (trained on {Path(cfg['scenario']).stem}) on {Path(track).stem}, "
+            f"seed {cfg['seed']}, "
             f"{cfg['termination']}: evaluation episode 0",
             target,
         )
