@@ -189,6 +189,8 @@ def test_plot_commands_draw_pngs(tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     nothing = run_cli("plot", "trajectory", str(tmp_path))
     assert nothing.returncode == 2 and "no trajectory.csv" in nothing.stderr
+    other = run_cli("plot", "trajectory", str(cell), "--scenario", "paper-track")
+    assert other.returncode == 2 and "no trajectory.csv" in other.stderr  # not evaluated there
     figures = run_cli("plot", "figures", "--results", str(FIXTURE), "--out", str(tmp_path / "f"))
     assert figures.returncode == 0, figures.stderr
     assert (tmp_path / "f" / "smoke-convergence.png").is_file()
