@@ -67,11 +67,12 @@ class Checkpointer:
         self.every_s = every_s
         self._last = time.monotonic()
 
-    def after_step(self, step: int, episodes: int, episode_ended: bool, wall_s: float) -> None:
-        if episode_ended and time.monotonic() - self._last >= self.every_s:
-            self.write(
-                CheckpointState(step, episodes, wall_s, self.env.np_random.bit_generator.state)
-            )
+    def after_step(self, step: int, log: Any) -> None:
+        """``log``: the run's EpisodeLog (episodes so far, whether this step ended one,
+        wall time), read only when a checkpoint is due: this runs every training step."""
+        if log.ended and time.monotonic() - self._last >= self.every_s:
+            rng = self.env.np_random.bit_generator.state
+            self.write(CheckpointState(step, log.episodes, log.wall_time_s, rng))
             self._last = time.monotonic()
 
     def write(self, state: CheckpointState) -> None:

@@ -228,7 +228,7 @@ def train(
     def callback(step: int) -> bool:
         if on_step is not None:
             on_step(step, convergence)
-        checkpoints.after_step(step, logged.episodes, logged.ended, logged.wall_time_s)
+        checkpoints.after_step(step, logged)
         return True
 
     try:
