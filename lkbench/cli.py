@@ -570,6 +570,8 @@ def bench(
 ) -> None:
     """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
     process each, resumable (finished cells are kept; rerun the same command to go on).
+    A cell that another suite in the same results directory has finished (the same
+    configuration and lkbench version: the same cell id) is copied, not run again.
 
     Exit code 0 when every cell finished, 1 when a cell failed twice, 2 for bad input,
     130 when interrupted (Ctrl-C; the command to resume is printed).
@@ -583,6 +585,7 @@ def bench(
         BenchState,
         finished_records,
         prepare,
+        reuse_finished,
         run_cells,
         suite_directory,
         suite_lock,
@@ -601,6 +604,14 @@ def bench(
         return
     with user_errors(), suite_lock(directory):
         states = prepare(spec, cells, root)
+        reused = reuse_finished(states, root)
+        if reused:
+            suites = ", ".join(sorted({origin.split("/")[0] for origin in reused}))
+            console.print(
+                f"{len(reused)} cells are the same experiments as finished cells of "
+                f"{suites}: copied, not run again",
+                soft_wrap=True,
+            )
         runner = make_executor(executor, workers, ray_address)
         state = BenchState(states, runner.slots)
         console.print(
@@ -635,19 +646,25 @@ def bench(
         raise typer.Exit(1)
 
 
-def _print_grid(cells, directory, workers: int) -> None:
+def _print_grid(cells, directory: Path, workers: int) -> None:
     from lkbench.bench.cells import Status, status
+    from lkbench.bench.runner import finished_elsewhere
 
     table = Table(title=f"{len(cells)} cells -> {directory}")
     for column in ("cell", "steps", "estimate", "state"):
         table.add_column(column)
     todo = 0.0
     for cell in cells:
-        st = status(directory / cell.cell_id)
-        if st is not Status.FINISHED:
-            todo += cell.estimate_seconds()
+        cell_dir = directory / cell.cell_id
+        state = status(cell_dir).value
+        if state != Status.FINISHED.value:
+            source = finished_elsewhere(cell_dir, directory.parent)
+            if source is None:
+                todo += cell.estimate_seconds()
+            else:
+                state = f"finished in {source.parent.name} (copied)"
         table.add_row(
-            escape(cell.label), f"{cell.steps:,}", _duration(cell.estimate_seconds()), st.value
+            escape(cell.label), f"{cell.steps:,}", _duration(cell.estimate_seconds()), state
         )
     console.print(table)
     console.print(f"estimated time left on {workers} workers: {_duration(todo / workers)}")

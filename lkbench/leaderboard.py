@@ -164,7 +164,11 @@ def load_suite_results(suite_dir: Path) -> SuiteResults:
             f"{machine['platform']} ({machine['processor']}, {machine['cpus']} cpus)"
         )
         for package, version in sorted(info["versions"].items()):
-            provenance[package].add(str(version))
+            if package != "lkbench":
+                provenance[package].add(str(version))
+        # The code that ran is the version the cell's id hashes: the records' own field
+        # came from the install's metadata, which an old editable install left at 0.1.0.
+        provenance["lkbench"].add(str(record["cell"]["identity"]["lkbench"]))
     return SuiteResults(
         name=suite_dir.name,
         suite=meta["suite"],

@@ -10,7 +10,6 @@ from importlib import metadata
 from pathlib import Path
 
 PACKAGES = (
-    "lkbench",
     "gymnasium",
     "highway-env",
     "numpy",
@@ -44,7 +43,11 @@ def git_commit() -> str | None:
 
 
 def versions() -> dict[str, str | None]:
-    out: dict[str, str | None] = {"python": platform.python_version()}
+    """Installed versions; lkbench's is the running code's own, because an editable
+    install's metadata keeps the version it was installed at."""
+    from lkbench import __version__
+
+    out: dict[str, str | None] = {"python": platform.python_version(), "lkbench": __version__}
     for name in PACKAGES:
         try:
             out[name] = metadata.version(name)

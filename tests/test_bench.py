@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -14,7 +15,7 @@ import pytest
 
 from lkbench.bench.cells import expand
 from lkbench.bench.runner import suite_lock
-from lkbench.bench.suites import SuiteError, bundled_suites, load_suite
+from lkbench.bench.suites import SuiteError, bundled_suites, load_suite, suites_dir
 from lkbench.records import read_json, write_json
 from lkbench.testing import run_cli
 
@@ -204,8 +205,8 @@ def _cell_processes(results: Path) -> list[int]:
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> dict[str, tuple]:
-    """An uninterrupted local run of the smoke suite."""
+def reference_results(tmp_path_factory) -> Path:
+    """The results directory of an uninterrupted local run of the smoke suite."""
     results = tmp_path_factory.mktemp("reference")
     result = _bench(results)
     assert result.returncode == 0, result.stderr
@@ -216,7 +217,42 @@ def reference(tmp_path_factory) -> dict[str, tuple]:
     assert again.returncode == 0
     assert "0 cells run now, 8 finished before" in again.stdout
     assert _outcomes(results / "smoke") == outcomes
-    return outcomes
+    return results
+
+
+@pytest.fixture(scope="module")
+def reference(reference_results) -> dict[str, tuple]:
+    """An uninterrupted local run of the smoke suite: its outcomes."""
+    return _outcomes(reference_results / "smoke")
+
+
+def test_a_suite_copies_the_cells_another_suite_finished_and_runs_the_rest(
+    reference_results, reference, tmp_path
+):
+    results = tmp_path / "results"
+    shutil.copytree(reference_results, results)
+    smoke = (suites_dir() / "smoke.yml").read_text()
+    # The smoke grid's qlearn cells (same configuration: same ids) plus one new seed.
+    subset = _write(
+        tmp_path / "subset.yml",
+        smoke.replace("algorithms: [qlearn, ddac]", "algorithms: [qlearn]")
+        .replace("hyperparameters:\n  ddac: {learning_starts: 100}\n", "")
+        .replace("steps: {qlearn: 300, ddac: 300}", "steps: {qlearn: 300}")
+        .replace("seeds: [100]", "seeds: [100, 101]"),
+    )
+    dry = _bench(results, "--dry-run", suite=str(subset))
+    assert dry.stdout.count("finished in smoke (copied)") == 4, dry.stdout
+    result = _bench(results, suite=str(subset))
+    assert result.returncode == 0, result.stderr
+    assert "4 cells are the same experiments as finished cells of smoke" in result.stdout
+    assert "4 cells run now, 4 finished before" in result.stdout
+    copied = {k: v for k, v in _outcomes(results / "subset").items() if "-s100-" in k}
+    assert copied == {k: v for k, v in reference.items() if k.startswith("qlearn")}
+    for name in copied:
+        record = read_json(results / "subset" / name / "record.json")
+        assert record["reused_from"] == f"smoke/{name}"
+        assert record["cell"]["suite"] == "subset"
+        assert (results / "subset" / name / "eval" / "trajectory.csv").is_file()
 
 
 def test_every_record_is_strict_json(reference, tmp_path):

@@ -3,7 +3,9 @@
 The results of suite S live in ``<results>/S/``: ``suite.json`` (the suite as run and
 its cell ids), a ``.lock`` held while a harness runs (a second one refuses), and one
 directory per cell (see :mod:`lkbench.bench.cells`). Finished cells are never run
-again; unfinished, interrupted or corrupt ones run from scratch.
+again; unfinished, interrupted or corrupt ones run from scratch. A cell is identified by
+its whole configuration, so one that another suite of the same results directory has
+finished is the same experiment: it is copied (:func:`reuse_finished`), not retrained.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import fcntl
 import os
+import shutil
 import statistics
 import time
 from collections import defaultdict
@@ -25,6 +28,7 @@ from lkbench.bench.cells import (
     ERROR,
     LOG,
     PROGRESS,
+    RECORD,
     Cell,
     Status,
     overrides_label,
@@ -135,6 +139,51 @@ def prepare(suite: Suite, cells: list[Cell], results: Path) -> list[CellState]:
             write_json(cell_dir / CELL, cell.as_dict())
         states.append(CellState(cell, cell_dir))
     return states
+
+
+#: What a copied cell leaves behind: its process's leftovers and partial checkpoints.
+_NOT_REUSED = shutil.ignore_patterns(LOG, PROGRESS, ERROR, LOCK, "checkpoint*")
+
+
+def finished_elsewhere(cell_dir: Path, results: Path) -> Path | None:
+    """The same cell (same id) finished by another suite under ``results``, if any."""
+    return next(
+        (
+            other
+            for other in sorted(results.glob(f"*/{cell_dir.name}"))
+            if other != cell_dir and status(other) is Status.FINISHED
+        ),
+        None,
+    )
+
+
+def reuse_finished(states: list[CellState], results: Path) -> list[str]:
+    """Copy into each pending cell the same cell (same id) finished by another suite
+    under ``results``; return the sources, ``<suite>/<cell id>``.
+
+    The copy's record is the source's with this suite's ``cell`` and a ``reused_from``
+    naming the source; its run information (machine, commit, wall time) stays the
+    source's, because that is where and how the experiment ran. The record is written
+    last, so an interrupted copy is a pending cell again.
+    """
+    reused = []
+    for cs in states:
+        if status(cs.directory) is not Status.PENDING:
+            continue
+        source = finished_elsewhere(cs.directory, results)
+        if source is None:
+            continue
+        for part in ("run", "eval"):
+            target = cs.directory / part
+            if target.exists():
+                shutil.rmtree(target)
+            if (source / part).is_dir():
+                shutil.copytree(source / part, target, ignore=_NOT_REUSED)
+        origin = f"{source.parent.name}/{source.name}"
+        record = read_record(source) | {"cell": cs.cell.as_dict(), "reused_from": origin}
+        write_json(cs.directory / RECORD, record)
+        reused.append(origin)
+    return reused
 
 
 def run_cells(

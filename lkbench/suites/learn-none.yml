@@ -3,13 +3,14 @@
 # tuned defaults, on one highway-env and one SUMO scenario; learned = 10 laps in one
 # training episode of at most the scenario's 3,000 steps (600 s). Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
-# without replay converged in about half of the tuning runs within 60k).
-description: the paper's agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 100-104
-algorithms: [qlearn, dqn, dqn-noreplay, ddac]
+# without replay converged in about half of the tuning runs within 60k). TD3 and SAC
+# (not the paper's, untuned: their YAML defaults) get DDAC's budget.
+description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 100-104
+algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000}
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000, td3: 80000, sac: 80000}
 learned_laps: 10
 eval_episodes: 3

@@ -1,12 +1,15 @@
-# Every algorithm under the four schemes on one highway-env and one SUMO track, 5
-# held-out seeds, the algorithms' own budgets (their YAML files). A few hours on 2
-# cores; resumable. Criterion as the quick suite: 3 laps in an episode of 1,000 steps.
-description: every algorithm x 4 schemes on racetrack and sumo-oval, 5 held-out seeds, learned = 3 laps
+# The benchmark's headline: every algorithm under the paper's four termination schemes
+# on racetrack, 5 held-out seeds, the paper's criterion (10 laps in one training episode
+# of at most the scenario's 3,000 steps), reward penalised and the learn suites' budgets.
+# Its cells for the paper's four agents are the same experiments (same ids) as the
+# racetrack cells of learn-none and learn-schemes: the harness copies the ones those
+# suites finished instead of running them again.
+description: every algorithm x 4 schemes on racetrack, held-out seeds 100-104, learned = 10 laps
 algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
-scenarios: [racetrack, sumo-oval]
+scenarios: [racetrack]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-max_episode_steps: 1000
-learned_laps: 3
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000, td3: 80000, sac: 80000}
+learned_laps: 10
 eval_episodes: 3
