@@ -18,7 +18,7 @@ import subprocess
 import sys
 import time
 
-from lkbench.drivers import SimpleDriver
+from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
 from lkbench.env import LaneKeepingEnv
 from lkbench.scr_client import SCRClient
 
@@ -26,7 +26,7 @@ TORCS_TICKS_PER_S = 50
 
 
 def in_process(scenario: str, steps: int) -> float:
-    env = LaneKeepingEnv(scenario, max_steps=steps)
+    env = LaneKeepingEnv(scenario, max_steps=steps, beams_deg=SIMPLE_DRIVER_BEAMS_DEG)
     driver = SimpleDriver()
     obs, info = env.reset(seed=0)
     start = time.perf_counter()
@@ -59,7 +59,7 @@ def through_the_protocol(scenario: str, steps: int) -> float:
     )
     port = int(re.search(r":(\d+) ", server.stderr.readline()).group(1))
     driver = SimpleDriver()
-    with SCRClient(port=port) as client:
+    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         client.identify()
         state = client.receive()
         start = time.perf_counter()

@@ -1,11 +1,11 @@
 """A Python SCR client, written from the championship manual: for tests and for users
 who want lkbench's drivers (or their own) to speak the protocol.
 
-    from lkbench.drivers import SimpleDriver
+    from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
     from lkbench.scr_client import SCRClient, drive
 
     driver = SimpleDriver()
-    with SCRClient(port=3001) as client:
+    with SCRClient(port=3001, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         episodes = drive(client, lambda state: driver.act(None, state))
 
 The client does what the manual's C++ and Java kits do: it sends its identification

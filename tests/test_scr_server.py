@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lkbench.drivers import SimpleDriver
+from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
 from lkbench.env import LaneKeepingEnv
 from lkbench.scr import DEFAULT_BEAMS_DEG, SCRState
 from lkbench.scr_client import SCRClient, drive
@@ -281,8 +281,8 @@ def _start_server(*args: str) -> tuple[subprocess.Popen, int]:
 def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp():
     length = LaneKeepingEnv("racetrack").track.length
     server, port = _start_server("racetrack", "--episodes", "2", "--max-steps", "450")
-    driver = SimpleDriver()
-    with SCRClient(port=port) as client:
+    driver = SimpleDriver()  # identifies with its own beam angles, as in the manual's kit
+    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         episodes = drive(client, lambda state: driver.act(None, state), restart_after=400)
     _out, err = server.communicate(timeout=30)
     assert server.returncode == 0, err
@@ -298,7 +298,7 @@ def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp():
 def test_a_sumo_scenario_is_served_too():
     server, port = _start_server("sumo-oval", "--episodes", "1", "--max-steps", "50")
     driver = SimpleDriver()
-    with SCRClient(port=port) as client:
+    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         (episode,) = drive(client, lambda state: driver.act(None, state))
     server.communicate(timeout=30)
     assert server.returncode == 0
