@@ -20,6 +20,7 @@ import time
 
 from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
 from lkbench.env import LaneKeepingEnv
+from lkbench.scenario import load as load_scenario
 from lkbench.scr_client import SCRClient
 
 TORCS_TICKS_PER_S = 50
@@ -80,12 +81,16 @@ def main() -> None:
     args = parser.parse_args()
     direct = in_process(args.scenario, args.steps)
     udp = through_the_protocol(args.scenario, args.steps)
-    print(f"{args.scenario}, {args.steps} steps of SimpleDriver")
-    print(f"| in-process env | {direct:,.0f} steps/s |")
+    step_s = load_scenario(args.scenario).episode.policy_dt
+    print(f"{args.scenario}, {args.steps} steps of SimpleDriver ({step_s * 1000:.0f} ms each)")
+    print("| what | steps/s | against in-process | simulated s per wall s |")
+    print("|---|---|---|---|")
+    print(f"| in-process env | {direct:,.0f} | 1 | {direct * step_s:,.0f} |")
     print(
-        f"| lkbench scr-server over UDP, Python client | {udp:,.0f} steps/s | "
-        f"{udp / direct:.2f}x in-process, {udp / TORCS_TICKS_PER_S:.0f}x TORCS's real time |"
+        f"| lkbench scr-server over UDP, Python client | {udp:,.0f} | {udp / direct:.2f}x "
+        f"| {udp * step_s:,.0f} |"
     )
+    print(f"| TORCS's SCR server (real time) | {TORCS_TICKS_PER_S} | | 1 |")
 
 
 if __name__ == "__main__":
