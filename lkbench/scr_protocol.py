@@ -210,9 +210,17 @@ def state_values(state: SCRState) -> dict[str, tuple[float, ...]]:
     }
 
 
+def _state_template() -> str:
+    """One %-format string for the whole state: a single formatting call a step."""
+    sizes = {"opponents": 36, "track": 19, "wheelSpinVel": 4, "focus": 5}
+    return "".join(f"({name} {' '.join(['%.6g'] * sizes.get(name, 1))})" for name in STATE_FIELDS)
+
+
+_STATE_TEMPLATE = _state_template()
+
+
 def format_state(state: SCRState) -> bytes:
     """The state string the SCR server sends every step."""
     values = state_values(state)
-    return "".join(
-        f"({name} {' '.join(f'{v:.6g}' for v in values[name])})" for name in STATE_FIELDS
-    ).encode("ascii")
+    flat = [v for name in STATE_FIELDS for v in values[name]]
+    return (_STATE_TEMPLATE % tuple(flat)).encode("ascii")
