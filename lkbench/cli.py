@@ -43,6 +43,10 @@ INPUT_ERROR = 2
 RUNS_RESULTS = "runs/results"
 RUNS_LEADERBOARDS = "runs/leaderboards"
 
+TerminationOption = Annotated[
+    str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
+]
+NoisyOption = Annotated[bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")]
 ScenarioArg = Annotated[
     str,
     typer.Argument(help="A bundled scenario's name (see `lkbench scenarios`) or a scenario file."),
@@ -238,16 +242,12 @@ def drive(
             "championship's example driver), full-throttle, random, standing."
         ),
     ] = "centerline",
-    termination: Annotated[
-        str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
-    ] = "none",
+    termination: TerminationOption = "none",
     steps: Annotated[
         int | None, typer.Option(min=1, help="Step limit (default: the scenario's).")
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of the episode (opponents, noise, policy).")] = 0,
-    noisy: Annotated[
-        bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")
-    ] = False,
+    noisy: NoisyOption = False,
     gui: Annotated[bool, typer.Option(help="Watch in sumo-gui (SUMO scenarios only).")] = False,
     video: Annotated[
         str | None,
@@ -310,9 +310,7 @@ def train(
     scenario: Annotated[
         str | None, typer.Option(help="Bundled scenario name or scenario file.")
     ] = None,
-    termination: Annotated[
-        str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
-    ] = "none",
+    termination: TerminationOption = "none",
     seed: Annotated[int, typer.Option(help="Seed of the agent and the env.")] = 0,
     steps: Annotated[
         int | None, typer.Option(min=1, help="Env steps (default: the algorithm's YAML).")
@@ -465,18 +463,14 @@ def scr_server(
     host: Annotated[
         str, typer.Option(help="Address to bind (0.0.0.0 serves other machines too).")
     ] = "127.0.0.1",
-    termination: Annotated[
-        str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
-    ] = "none",
+    termination: TerminationOption = "none",
     max_steps: Annotated[
         int | None, typer.Option(min=1, help="Steps per episode (default: the scenario's).")
     ] = None,
     episodes: Annotated[
         int, typer.Option(min=0, help="Episodes before ***shutdown*** (0: until Ctrl-C).")
     ] = 0,
-    noisy: Annotated[
-        bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")
-    ] = False,
+    noisy: NoisyOption = False,
     realtime: Annotated[
         bool,
         typer.Option(
