@@ -60,17 +60,17 @@ STATE_FIELDS = (
 #: rest (about TORCS's 0.34 m: the roads are flat), and focus sensors unavailable (-1:
 #: what SCR sends when focus is not requested or out of range).
 FIXED_FIELDS = {"fuel": 94.0, "racePos": 1.0, "z": 0.34, "focus": (-1.0,) * 5}
-#: The action fields and the range of each (gear, clutch and focus are read and ignored:
-#: lkbench's gearbox is automatic, its car has no clutch and no focus sensors).
+#: The action fields lkbench uses, one value each, and their ranges.
 ACTION_RANGES = {
     "accel": (0.0, 1.0),
     "brake": (0.0, 1.0),
-    "gear": (-1.0, 7.0),
     "steer": (-1.0, 1.0),
-    "clutch": (0.0, 1.0),
-    "focus": (-360.0, 360.0),
     "meta": (0.0, 1.0),
 }
+#: Action fields read and ignored, with any number of values: lkbench's gearbox is
+#: automatic, its car has no clutch and no focus sensors (snakeoil sends five focus
+#: angles where the manual has one).
+IGNORED_ACTION_FIELDS = frozenset({"gear", "clutch", "focus"})
 
 _INIT = re.compile(r"^([A-Za-z0-9_]+)(.*)$", re.DOTALL)
 
@@ -152,7 +152,7 @@ def parse_action(text: str) -> Action:
     fields = parse_fields(text)
     if not fields:
         raise ProtocolError("empty message")
-    unknown = sorted(set(fields) - set(ACTION_RANGES))
+    unknown = sorted(set(fields) - set(ACTION_RANGES) - IGNORED_ACTION_FIELDS)
     if unknown:
         raise ProtocolError(f"unknown action fields {unknown}")
     values, clipped = {}, []

@@ -10,6 +10,7 @@ import subprocess
 import sys
 import threading
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -69,6 +70,9 @@ def test_actions_are_parsed_in_any_order_missing_fields_zero_out_of_range_clippe
     assert (action.steer, action.accel, action.brake) == (1.0, 0.3, 0.0)
     assert set(action.clipped) == {"steer", "brake"}
     assert parse_action("(meta 1)").meta
+    # Ignored fields take any values: snakeoil sends five focus angles.
+    snakeoil = "(accel 0.200)(brake 0)(clutch 0)(gear 1)(steer 0)(focus -90 -45 0 45 90)(meta 0)"
+    assert parse_action(snakeoil).accel == 0.2
 
 
 @pytest.mark.parametrize(
@@ -326,3 +330,25 @@ def test_bad_arguments_are_one_line_and_exit_2():
     assert result.returncode == 2
     assert "cannot listen on udp://127.0.0.1:" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_torcs_era_client_with_its_own_parser_drives_unchanged():
+    """docs/torcs_era_client.py shares no code with lkbench (snakeoil's parsing and
+    action string, five focus angles): a wire format bug that lkbench's own client and
+    server share cannot hide from it."""
+    length = LaneKeepingEnv("racetrack").track.length
+    server, port = _start_server("racetrack", "--episodes", "2", "--max-steps", "450")
+    script = Path(__file__).resolve().parents[1] / "docs" / "torcs_era_client.py"
+    client = subprocess.run(
+        [sys.executable, str(script), "--port", str(port), "--restart-after", "400"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    server.communicate(timeout=30)
+    assert client.returncode == 0 and server.returncode == 0, client.stderr
+    episodes = re.findall(
+        r"episode (\d): (\d+) steps, (\d+) m, max \|trackPos\| ([\d.]+)", client.stdout
+    )
+    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "450")], client.stdout
+    assert float(episodes[0][2]) > length and float(episodes[0][3]) < 1.0
