@@ -143,6 +143,8 @@ def drive(
     client.identify()
     while True:
         message = client.receive()
+        if message == IDENTIFIED:  # a repeated identification was answered again
+            continue
         episode = episodes[-1]
         if message in (RESTART, SHUTDOWN):
             episode.end = "restart" if message == RESTART else "shutdown"
