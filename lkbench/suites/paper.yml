@@ -1,13 +1,15 @@
 # The paper's criterion: 10 laps in one training episode (episodes as long as the
-# scenario allows), two tracks per simulator, 5 held-out seeds, budgets meant to let
-# most cells converge. Many hours on 2 cores: run it in the background and rerun the
-# same command until it has finished; every finished cell is kept.
+# scenario allows), two tracks per simulator, 5 held-out seeds, the learn suites'
+# budgets (chosen from the tuning runs' steps to converge), so that its racetrack cells
+# are standard's and its sumo-oval none cells learn-none's: the harness copies those.
+# Many hours on 2 cores: run it in the background and rerun the same command until it
+# has finished; every finished cell is kept.
 description: the paper's criterion (10 laps), 2 tracks per simulator, 5 held-out seeds
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack, paper-track, sumo-oval, paper-track-sumo]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 300000, dqn: 150000, dqn-noreplay: 150000, ddac: 150000}
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000}
 learned_laps: 10
 eval_episodes: 3
