@@ -636,7 +636,11 @@ def bench(
         bool, typer.Option(help="Print the grid and the estimated time; run nothing.")
     ] = False,
     markdown: Annotated[
-        str | None, typer.Option(help="Also write the summary table as Markdown here.")
+        str | None,
+        typer.Option(
+            help="Also write the summary table as Markdown here (with --dry-run: the table "
+            "of the cells finished so far)."
+        ),
     ] = None,
 ) -> None:
     """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
@@ -654,6 +658,7 @@ def bench(
     from lkbench.bench.executors import make_executor
     from lkbench.bench.runner import (
         BenchState,
+        CellState,
         finished_records,
         prepare,
         reuse_finished,
@@ -672,6 +677,9 @@ def bench(
     resume = f"lkbench bench --suite {suite} --results {results}"
     if dry_run:
         _print_grid(cells, directory, workers or os.cpu_count() or 1)
+        if markdown:  # the finished cells' table, without running the others
+            done = [CellState(cell, directory / cell.cell_id) for cell in cells]
+            Path(markdown).write_text(markdown_table(summary_rows(finished_records(done))) + "\n")
         return
     with user_errors(), suite_lock(directory):
         states = prepare(spec, cells, root)

@@ -253,6 +253,11 @@ def test_a_suite_copies_the_cells_another_suite_finished_and_runs_the_rest(
         assert record["reused_from"] == f"smoke/{name}"
         assert record["cell"]["suite"] == "subset"
         assert (results / "subset" / name / "eval" / "trajectory.csv").is_file()
+    # --dry-run --markdown: the finished cells' table, nothing run.
+    table = tmp_path / "table.md"
+    assert _bench(results, "--dry-run", "--markdown", str(table), suite=str(subset)).returncode == 0
+    rows = [line for line in table.read_text().splitlines() if line.startswith("| race")]
+    assert len(rows) == 2 and all(" qlearn " in r and "/2 |" in r for r in rows)
 
 
 def test_every_record_is_strict_json(reference, tmp_path):
