@@ -102,6 +102,17 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self._window: Any = None
         self._beams_deg = tuple(float(a) for a in beams)
 
+    def set_beams(self, beams_deg: Sequence[float]) -> None:
+        """Read the rangefinders at other angles from the next reset on (SCR's clockwise
+        convention): what an SCR client's identification asks for. Cheaper than a new
+        env, whose SUMO start costs about a second."""
+        problem = beams_problem(beams_deg)
+        if problem:
+            raise InputError(f"beams_deg: {problem}")
+        self._beams_deg = tuple(float(a) for a in beams_deg)
+        self.adapter = SCRAdapter(self.track, self._beams_deg, self.adapter.noisy)
+        self._renderer = None
+
     @property
     def feature_names(self) -> tuple[str, ...]:
         """The names of the observation's entries, in order (e.g. ``trackPos``).

@@ -32,6 +32,8 @@ from lkbench.scr_protocol import (
     parse_fields,
 )
 
+#: Receive timeouts in a row after which :func:`drive` gives the server up.
+SILENT_TIMEOUTS = 10
 #: A policy over the protocol: an SCR state -> (steer, accel, brake).
 StatePolicy = Callable[[SCRState], Sequence[float]]
 
@@ -141,8 +143,16 @@ def drive(
     """
     episodes = [EpisodeLog()]
     client.identify()
+    silent = 0
     while True:
-        message = client.receive()
+        try:
+            message = client.receive()
+        except TimeoutError:  # as the manual's kits do: wait on, up to a point
+            silent += 1
+            if silent == SILENT_TIMEOUTS:
+                raise SCRClientError(f"no message from {client.server}: gave up") from None
+            continue
+        silent = 0
         if message == IDENTIFIED:  # a repeated identification was answered again
             continue
         episode = episodes[-1]

@@ -95,10 +95,14 @@ class SCRServer:
 
     def __init__(self, config: ServerConfig) -> None:
         """Build the env (a bad scenario or scheme fails here, before any client comes,
-        and SUMO's start is paid up front), then bind; InputError if either fails."""
+        and the first reset's cost is paid up front), then bind; InputError if either
+        fails."""
         self.config = config
         self._env: LaneKeepingEnv | None = None
-        self._env_for(DEFAULT_BEAMS_DEG)
+        # One reset now: the first one loads the ray-casting kernel and starts the
+        # simulator (about a second), which a client waiting for its first state after
+        # ***identified*** would take for a lost server.
+        self._env_for(DEFAULT_BEAMS_DEG).reset(seed=config.seed)
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._socket.bind((config.host, config.port))
@@ -270,17 +274,17 @@ class SCRServer:
             log.warning("send to %s:%d failed: %s", *self._client, err)
 
     def _env_for(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
-        """The env, rebuilt only when a client asks for other beam angles (a SUMO start
-        costs about a second)."""
-        if self._env is not None and self._env.adapter.beams_deg == beams:
-            return self._env
-        if self._env is not None:
-            self._env.close()
-        self._env = LaneKeepingEnv(
-            self.config.scenario,
-            termination=self.config.termination,
-            max_steps=self.config.max_steps,
-            noisy=self.config.noisy,
-            beams_deg=beams,
-        )
+        """The env, built once; a client's own beam angles only change its adapter, so
+        that the first state follows the identification at once (a SUMO start costs
+        about a second, and the manual's clients wait one)."""
+        if self._env is None:
+            self._env = LaneKeepingEnv(
+                self.config.scenario,
+                termination=self.config.termination,
+                max_steps=self.config.max_steps,
+                noisy=self.config.noisy,
+                beams_deg=beams,
+            )
+        elif self._env.adapter.beams_deg != beams:
+            self._env.set_beams(beams)
         return self._env

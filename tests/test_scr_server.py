@@ -168,6 +168,19 @@ def _state(datagram: bytes) -> SCRState:
     return state_of(parse_fields(datagram.decode()))
 
 
+def test_a_client_s_own_beam_angles_read_as_an_env_built_with_them(serving):
+    sock = _raw_client(serving.port)
+    angles = " ".join(f"{a:g}" for a in SIMPLE_DRIVER_BEAMS_DEG)
+    sock.send(f"SCR(init {angles})".encode())
+    assert sock.recv(65536) == IDENTIFIED
+    served = _state(sock.recv(65536))
+    env = LaneKeepingEnv("racetrack", beams_deg=SIMPLE_DRIVER_BEAMS_DEG)
+    _obs, info = env.reset(seed=0)  # the server's first episode: seed 0
+    env.close()
+    np.testing.assert_allclose(served.track, info["scr"].track, rtol=1e-5)
+    assert not np.allclose(served.track, _a_state().track)  # not the default angles
+
+
 def test_a_client_that_sends_garbage_before_identifying_is_still_served(serving, caplog):
     sock = _raw_client(serving.port)
     garbage = [b"\xff\xfe\x00", b"x" * 65_000, b"(steer 0)", b"SCR(init 1 2 3)", b"hello"]
