@@ -216,6 +216,11 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
     return _save(plt, fig, out)
 
 
+#: A learning panel's episode axis is logarithmic when its longest curve is this many
+#: times its shortest.
+LOG_AXIS_RATIO = 10
+
+
 def learning_figure(runs: list[Run], out: Path) -> Path | None:
     """Laps per training episode, IQM over seeds with a 95% band (scheme none)."""
     curves: dict[tuple[str, str], dict[str, list[np.ndarray]]] = defaultdict(
@@ -236,6 +241,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         len(panels), 1, figsize=(10, 3.8 * len(panels)), dpi=100, squeeze=False
     )
     for ax, panel in zip(axes[:, 0], panels, strict=True):
+        ends = []
         for algo, seeds in sorted(curves[panel].items()):
             length = sorted(len(c) for c in seeds)[len(seeds) // 2]  # the median run's
             xs, mid, low, high = [], [], [], []
@@ -251,7 +257,13 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             if xs:
                 (line,) = ax.plot(xs, mid, label=f"{algo} ({len(seeds)} seeds)")
                 ax.fill_between(xs, low, high, color=line.get_color(), alpha=0.2)
-        ax.set_xlabel("training episode")
+                ends.append(xs[-1])
+        # Runs that end their episodes early (a spin-out trap: thousands of episodes)
+        # would squeeze every other curve into the left edge: a log axis keeps both.
+        log = bool(ends) and max(ends) > LOG_AXIS_RATIO * min(ends)
+        if log:
+            ax.set_xscale("log")
+        ax.set_xlabel("training episode" + (" (log scale)" if log else ""))
         ax.set_ylabel("laps in the episode (IQM)")
         ax.set_title(f"{panel[0]}, reward {panel[1]}, scheme none")
         ax.legend(fontsize=8)
