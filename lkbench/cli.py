@@ -620,7 +620,7 @@ def bench(
         typer.Option(min=1, help="Cells at once (default: the cores; Ray: the cluster's CPUs)."),
     ] = None,
     executor: Annotated[
-        str, typer.Option(help="local (processes here) or ray (pip install 'lkbench[ray]').")
+        str, typer.Option(help="local (processes here) or ray (pip install 'lkbench\\[ray]').")
     ] = "local",
     ray_address: Annotated[
         str | None, typer.Option(help="An existing Ray cluster (default: a local Ray).")
