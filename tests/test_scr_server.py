@@ -9,7 +9,7 @@ import socket
 import subprocess
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -283,21 +283,34 @@ def test_random_datagrams_never_break_the_server(serving, datagram):
 # --- lkbench scr-server, the command ---------------------------------------------------
 
 
-def _start_server(*args: str) -> tuple[subprocess.Popen, int]:
-    server = subprocess.Popen(
-        [sys.executable, "-m", "lkbench", "scr-server", *args, "--port", "0"],
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    line = server.stderr.readline()
-    match = re.search(r"udp://127\.0\.0\.1:(\d+)", line)
-    assert match, line
-    return server, int(match.group(1))
+@pytest.fixture
+def start_server() -> Iterator[Callable[..., tuple[subprocess.Popen, int]]]:
+    """Start ``lkbench scr-server ARGS --port 0``; (process, port). A server the test
+    left running (it failed half-way) is killed afterwards, not left waiting."""
+    started: list[subprocess.Popen] = []
+
+    def start(*args: str) -> tuple[subprocess.Popen, int]:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "lkbench", "scr-server", *args, "--port", "0"],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        started.append(server)
+        line = server.stderr.readline()
+        match = re.search(r"udp://127\.0\.0\.1:(\d+)", line)
+        assert match, line
+        return server, int(match.group(1))
+
+    yield start
+    for server in started:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
 
 
-def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp():
+def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp(start_server):
     length = LaneKeepingEnv("racetrack").track.length
-    server, port = _start_server("racetrack", "--episodes", "2", "--max-steps", "450")
+    server, port = start_server("racetrack", "--episodes", "2", "--max-steps", "450")
     driver = SimpleDriver()  # identifies with its own beam angles, as in the manual's kit
     with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         episodes = drive(client, lambda state: driver.act(None, state), restart_after=400)
@@ -312,8 +325,8 @@ def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp():
     assert "episode 1 ended: time-limit after 450 steps" in err
 
 
-def test_a_sumo_scenario_is_served_too():
-    server, port = _start_server("sumo-oval", "--episodes", "1", "--max-steps", "50")
+def test_a_sumo_scenario_is_served_too(start_server):
+    server, port = start_server("sumo-oval", "--episodes", "1", "--max-steps", "50")
     driver = SimpleDriver()
     with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
         (episode,) = drive(client, lambda state: driver.act(None, state))
@@ -322,8 +335,8 @@ def test_a_sumo_scenario_is_served_too():
     assert episode.steps == 50 and episode.distance_raced > 0 and episode.end == "shutdown"
 
 
-def test_ctrl_c_shuts_the_racing_client_down_and_exits_130():
-    server, port = _start_server("racetrack")
+def test_ctrl_c_shuts_the_racing_client_down_and_exits_130(start_server):
+    server, port = start_server("racetrack")
     sock = _raw_client(port)
     _identify(sock)
     server.send_signal(signal.SIGINT)
@@ -345,12 +358,12 @@ def test_bad_arguments_are_one_line_and_exit_2():
     assert "Traceback" not in result.stderr
 
 
-def test_a_torcs_era_client_with_its_own_parser_drives_unchanged():
+def test_a_torcs_era_client_with_its_own_parser_drives_unchanged(start_server):
     """docs/torcs_era_client.py shares no code with lkbench (snakeoil's parsing and
     action string, five focus angles): a wire format bug that lkbench's own client and
     server share cannot hide from it."""
     length = LaneKeepingEnv("racetrack").track.length
-    server, port = _start_server("racetrack", "--episodes", "2", "--max-steps", "450")
+    server, port = start_server("racetrack", "--episodes", "2", "--max-steps", "450")
     script = Path(__file__).resolve().parents[1] / "docs" / "torcs_era_client.py"
     client = subprocess.run(
         [sys.executable, str(script), "--port", str(port), "--restart-after", "400"],
