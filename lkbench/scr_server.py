@@ -130,7 +130,7 @@ class SCRServer:
             self._client, beams = identified
             end = self._race(beams, episode=len(self.ends))
             self.ends.append(end)
-            last = 0 < self.config.episodes <= len(self.ends)
+            last = self.stopped or 0 < self.config.episodes <= len(self.ends)
             log.info("episode %d ended: %s after %d steps", end.episode, end.cause, end.steps)
             if end.cause != "timeout":
                 self._send(SHUTDOWN if last else RESTART)
