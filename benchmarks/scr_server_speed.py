@@ -4,8 +4,9 @@ the same env stepped in-process, in one run.
 The SCR championship's example driver (SimpleDriver) drives both: in-process it calls
 ``env.step`` directly; over the protocol, ``lkbench scr-server`` runs in its own process
 (lockstep) and this process is the client (``lkbench.scr_client``: parsing the state
-string, writing the action), as a TORCS-era Python client would be. TORCS's SCR server
-is bound to real time: 50 ticks a second.
+string, writing the action), as a TORCS-era Python client would be; then the same with
+both processes pinned to one core. TORCS's SCR server is bound to real time: 50 ticks a
+second.
 
     python benchmarks/scr_server_speed.py [--steps 5000] [--scenario racetrack]
 """
@@ -13,7 +14,9 @@ is bound to real time: 50 ticks a second.
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import socket
 import subprocess
 import sys
 import time
@@ -74,6 +77,27 @@ def through_the_protocol(scenario: str, steps: int) -> float:
     return steps / elapsed
 
 
+def udp_round_trip_us(trips: int = 5000) -> float:
+    """A 500-byte datagram there and back between this process and a forked echo, in
+    microseconds: the floor under one lockstep step of the protocol."""
+    echo = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    echo.bind(("127.0.0.1", 0))
+    if os.fork() == 0:  # the echo
+        while (datagram := echo.recvfrom(65536))[0] != b"stop":
+            echo.sendto(*datagram)
+        os._exit(0)
+    sender = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    message, address = b"x" * 500, echo.getsockname()
+    start = time.perf_counter()
+    for _ in range(trips):
+        sender.sendto(message, address)
+        sender.recv(65536)
+    elapsed = time.perf_counter() - start
+    sender.sendto(b"stop", address)
+    os.wait()
+    return elapsed / trips * 1e6
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
@@ -81,16 +105,29 @@ def main() -> None:
     args = parser.parse_args()
     direct = in_process(args.scenario, args.steps)
     udp = through_the_protocol(args.scenario, args.steps)
+    trip = udp_round_trip_us()
+    # Lockstep: client and server never run at once. On one core, each hands over to
+    # the other directly instead of waking an idle core (tens of microseconds on a VM).
+    cores = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(cores)})  # the server process inherits it
+    one_core = through_the_protocol(args.scenario, args.steps)
+    trip_one_core = udp_round_trip_us()
+    os.sched_setaffinity(0, cores)
     step_s = load_scenario(args.scenario).episode.policy_dt
     print(f"{args.scenario}, {args.steps} steps of SimpleDriver ({step_s * 1000:.0f} ms each)")
     print("| what | steps/s | against in-process | simulated s per wall s |")
     print("|---|---|---|---|")
     print(f"| in-process env | {direct:,.0f} | 1 | {direct * step_s:,.0f} |")
-    print(
-        f"| lkbench scr-server over UDP, Python client | {udp:,.0f} | {udp / direct:.2f}x "
-        f"| {udp * step_s:,.0f} |"
-    )
+    for what, speed in (("", udp), (", both on one core", one_core)):
+        print(
+            f"| lkbench scr-server over UDP, Python client{what} | {speed:,.0f} | "
+            f"{speed / direct:.2f}x | {speed * step_s:,.0f} |"
+        )
     print(f"| TORCS's SCR server (real time) | {TORCS_TICKS_PER_S} | | 1 |")
+    print(
+        f"UDP round trip of 500 bytes between two processes: {trip:.0f} us, "
+        f"{trip_one_core:.0f} us on one core"
+    )
 
 
 if __name__ == "__main__":
