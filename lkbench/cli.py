@@ -489,7 +489,8 @@ def scr_server(
     One car per server; run servers on consecutive ports for several cars (independent
     races). The README's "SCR server" section documents the protocol subset, the fixed
     fields and how TORCS's 20 ms ticks map to lkbench's steps. Ctrl-C sends
-    ***shutdown*** to a racing client and exits 130.
+    ***shutdown*** to a racing client and exits 130. In lockstep the server and its
+    client never run at once: on one core (taskset -c 0 for both) they go fastest.
     """
     import logging
 
