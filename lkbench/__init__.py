@@ -1,7 +1,7 @@
 """lkbench: a lane-keeping benchmark for deep RL, after El Sallab et al. (2016).
 
 Importing lkbench registers one gymnasium id per bundled scenario,
-``lkbench/<Scenario>-v2`` (e.g. ``lkbench/Racetrack-v2``); registering twice is safe.
+``lkbench/<Scenario>-v3`` (e.g. ``lkbench/Racetrack-v3``); registering twice is safe.
 """
 
 from __future__ import annotations
@@ -10,11 +10,13 @@ __version__ = "0.2.0"
 
 #: Version suffix of every registered id; bump on any change of dynamics,
 #: reward or observation.
-ENV_VERSION = 2  # v1: SCR's clockwise sensors; v2: default reward penalised
+ENV_VERSION = 3
+# v1: SCR's clockwise sensors; v2: default reward penalised; v3: turning horizontal
+# ends an episode only on the track, sumo-oval's episodes last 4,000 steps
 
 
 def env_id(scenario_name: str) -> str:
-    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v2."""
+    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v3."""
     camel = "".join(part.capitalize() for part in scenario_name.split("-"))
     return f"lkbench/{camel}-v{ENV_VERSION}"
 

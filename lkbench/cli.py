@@ -206,10 +206,13 @@ def scenario_render(
 @app.command("scenarios")
 def list_scenarios() -> None:
     """List the bundled scenarios: name, backend, lap length, lanes, opponents."""
+    from lkbench import ENV_VERSION
     from lkbench.backends import make_backend
     from lkbench.scenario import bundled_names, load
 
-    table = Table(title="bundled scenarios", caption="gymnasium id: lkbench/<CamelCaseName>-v2")
+    table = Table(
+        title="bundled scenarios", caption=f"gymnasium id: lkbench/<CamelCaseName>-v{ENV_VERSION}"
+    )
     for col in ("name", "backend"):
         table.add_column(col, no_wrap=True)
     for col in ("lap m", "lanes", "opponents", "curves", "min R m"):

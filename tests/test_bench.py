@@ -144,6 +144,24 @@ def test_cell_identity_follows_the_resolved_configuration(tmp_path):
     assert longer.cell_id != a.cell_id and longer.steps == 123
 
 
+def test_a_schemes_revision_changes_the_ids_of_its_cells_only(tmp_path, monkeypatch):
+    import dataclasses
+
+    from lkbench import termination
+
+    suite = _write(
+        tmp_path / "s.yml",
+        "algorithms: [qlearn]\nterminations: [none, out-of-track]\n"
+        "scenarios: [racetrack]\nseeds: [0]\n",
+    )
+    before = {c.termination: c.cell_id for c in expand(load_suite(suite))}
+    revised = dataclasses.replace(termination.TERMINATIONS["out-of-track"], revision=2)
+    monkeypatch.setitem(termination.TERMINATIONS, "out-of-track", revised)
+    after = {c.termination: c.cell_id for c in expand(load_suite(suite))}
+    assert after["none"] == before["none"]
+    assert after["out-of-track"] != before["out-of-track"]
+
+
 def test_suites_and_dry_run_print_the_grid(tmp_path):
     listed = run_cli("suites")
     assert listed.returncode == 0, listed.stderr

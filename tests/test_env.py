@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -20,7 +22,7 @@ IDS = lkbench.register_envs()
 def test_registration_is_idempotent_and_covers_every_bundled_scenario():
     assert lkbench.register_envs() == IDS
     assert {lkbench.env_id(n) for n in bundled_names()} == set(IDS)
-    assert "lkbench/Racetrack-v2" in IDS
+    assert "lkbench/Racetrack-v3" in IDS
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -36,7 +38,7 @@ def test_same_seed_same_actions_same_observations(name):
 
 
 def test_make_takes_termination_features_and_reward():
-    env = gym.make("lkbench/Racetrack-v2", termination="stuck", features="paper", reward="forward")
+    env = gym.make("lkbench/Racetrack-v3", termination="stuck", features="paper", reward="forward")
     obs, info = env.reset(seed=1)
     assert obs.shape == (2,)
     assert env.unwrapped.termination.name == "stuck"
@@ -50,7 +52,7 @@ def test_make_takes_termination_features_and_reward():
 
 
 def test_gymnasium_time_limit_names_its_cause():
-    env = gym.make("lkbench/Racetrack-v2", max_episode_steps=7)
+    env = gym.make("lkbench/Racetrack-v3", max_episode_steps=7)
     env.reset(seed=0)
     for step in range(1, 8):
         _, _, terminated, truncated, info = env.step(np.array([0.0, 0.5, 0.0], dtype=np.float32))
@@ -171,6 +173,25 @@ def test_out_of_track_costs_only_reward_under_none():
         expected = reward_function("progress")(st, np.zeros(3)) - 1.0 - (st.speedX < 5.0)
         assert reward == pytest.approx(expected)
     assert steps[-1][1]["termination"] in ("time-limit", "horizontal")
+
+
+@pytest.mark.parametrize("scheme", ["none", "stuck"])
+def test_turning_horizontal_ends_an_episode_only_on_the_track(scheme):
+    """SCR.md's scheme none: "the only end is the car turning horizontal/backwards on
+    the track". Steering 0.3 at full throttle spins the car off racetrack's road."""
+    env = LaneKeepingEnv("racetrack", termination=scheme, reward="penalised", max_steps=400)
+    env.reset(seed=0)
+    spun_off_road = 0
+    for _ in range(400):
+        _, _, terminated, truncated, info = env.step(np.array([0.3, 1.0, 0.0], dtype=np.float32))
+        st = info["scr"]
+        if terminated:
+            assert info["termination"] != "horizontal" or abs(st.trackPos) <= 1.0
+            break
+        spun_off_road += abs(st.angle) >= math.pi / 2 and abs(st.trackPos) > 1.0
+        if truncated:
+            break
+    assert spun_off_road > 10, "the car must spin off the road and drive on"
 
 
 @pytest.mark.parametrize("reward,ending", [("progress", -10.0), ("penalised-end", -100.0)])

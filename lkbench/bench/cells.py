@@ -2,7 +2,8 @@
 
 A cell's identity is the hash of its resolved configuration (algorithm, scenario file
 contents, scheme, seed, budget, reward, resolved hyperparameters, episode cap,
-learned laps, evaluation episodes) and of lkbench's version and sensor convention:
+learned laps, evaluation episodes) and of lkbench's version, sensor convention and the
+scheme's revision (lkbench.termination.Termination.revision):
 change any of them and it is another cell, whose results are never confused with the
 old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
 
@@ -33,6 +34,7 @@ from lkbench.records import read_json
 from lkbench.scenario import Scenario
 from lkbench.scenario import load as load_scenario
 from lkbench.scr import SENSOR_CONVENTION
+from lkbench.termination import termination as termination_scheme
 
 RECORD = "record.json"
 CELL = "cell.json"
@@ -136,6 +138,9 @@ def _cells_of(
             "lkbench": __version__,
             "sensor_convention": SENSOR_CONVENTION,
         }
+        revision = termination_scheme(termination).revision
+        if revision > 1:  # revision 1 adds nothing: ids from before revisions stay valid
+            identity["termination_revision"] = revision
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
 

@@ -2,7 +2,8 @@
 # held-out check learn-none found Q-learning on sumo-oval converging only near its
 # 150,000-step budget (2 of 4 seeds, at 137k-150k steps), where on racetrack it needs
 # about 35k. Does a budget of 300,000 steps let it get there? Scheme none, the default
-# reward, 10 laps, episodes of the scenario's 3,000 steps, tuning seeds 0-4 only.
+# reward, 10 laps, tuning seeds 0-4 only. Its committed records ran sumo-oval's episodes
+# of 3,000 steps (before lkbench/SumoOval-v3); run again, it runs 4,000-step cells.
 description: Q-learning's budget on sumo-oval, 150k vs 300k steps, tuning seeds 0-4, learned = 10 laps
 algorithms: [qlearn]
 terminations: [none]
