@@ -1,16 +1,19 @@
 # Issue "agents that learn the paper's criterion", confirmed on held-out seeds: the
 # paper's four agents under scheme none, with the default reward (penalised) and the
 # tuned defaults, on one highway-env and one SUMO scenario; learned = 10 laps in one
-# training episode of at most the scenario's 3,000 steps (600 s). Budgets above the
+# training episode of at most the scenario's episode (racetrack 3,000 steps = 600 s,
+# sumo-oval 4,000 = 800 s). Its first run (lkbench/*-v2 rules: a horizontal turn ended
+# the episode off the track too, sumo-oval episodes of 600 s) is committed under the
+# cell ids its suite.json no longer lists; see the README. Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
 # without replay converged in about half of the tuning runs within 60k). TD3 and SAC
-# (not the paper's, untuned: their YAML defaults) get DDAC's budget.
+# are in learn-none-sb3.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 100-104
-algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
+algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000, td3: 80000, sac: 80000}
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000}
 learned_laps: 10
 eval_episodes: 3
