@@ -2,17 +2,19 @@
 # paper's four agents under scheme none, with the default reward (penalised) and the
 # tuned defaults, on one highway-env and one SUMO scenario; learned = 10 laps in one
 # training episode of at most the scenario's episode (racetrack 3,000 steps = 600 s,
-# sumo-oval 4,000 = 800 s). Its first run (lkbench/*-v2 rules: a horizontal turn ended
-# the episode off the track too, sumo-oval episodes of 600 s) is committed under the
-# cell ids its suite.json no longer lists; see the README. Budgets above the
+# sumo-oval 4,000 = 800 s). Its first run, on held-out seeds 100-104 under the rules of
+# lkbench/*-v2 (a horizontal turn ended the episode off the track too; sumo-oval's
+# episodes lasted 600 s), found the two faults those rules fixed; its records stay
+# committed (results/learn-none, cell ids suite.json no longer lists). The check of
+# the fixed rules uses seeds nobody had looked at: 200-204. Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
 # without replay converged in about half of the tuning runs within 60k). TD3 and SAC
 # are in learn-none-sb3.
-description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 100-104
+description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]
-seeds: [100, 101, 102, 103, 104]
+seeds: [200, 201, 202, 203, 204]
 reward: penalised
 steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000}
 learned_laps: 10
