@@ -9,9 +9,9 @@
   </track>
   <opponents count="5" minSpeed="8" maxSpeed="12" placement="even"/>
   <ego start="10" lane="0" speed="0"/>
-  <!-- 800 s: 10 laps of the 528 m lap at 24 km/h. It was 600 s, which holds 10 laps only
-       above 32 km/h (the opponents drive 29-43 km/h): Q-learning, which learned to drive at
-       30-31 km/h here, made 9 laps in every 600-s episode on tuning seeds 0-4 (suite
+  <!-- 800 s: 10 laps of the 520 m lap at 23 km/h. It was 600 s, which holds 10 laps only
+       above 31 km/h (the opponents drive 29-43 km/h): Q-learning, which learned to drive
+       29-32 km/h here, made 9 laps in every 600-s episode on tuning seeds 0-4 (suite
        tune-sumo), however long it trained. -->
   <episode maxSteps="4000" learnedLaps="10"/>
 </scenario>

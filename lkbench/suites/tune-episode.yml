@@ -1,6 +1,6 @@
 # Tuning (issue: agents that learn the paper's criterion): the episode that holds 10
 # laps. On sumo-oval's 600-s episodes Q-learning made 9 laps on every tuning seed
-# (tune-sumo: lap times of 59-64 s, 30-31 km/h); sumo-oval's episodes now last 800 s
+# (tune-sumo: lap times of 59-64 s, 29-32 km/h); sumo-oval's episodes now last 800 s
 # (4,000 steps). Does Q-learning get to 10 laps within its 150,000-step budget? Scheme
 # none, the default reward, the learn suites' budget, tuning seeds 0-4 only.
 description: Q-learning on sumo-oval with 800-s episodes, tuning seeds 0-4, learned = 10 laps
