@@ -76,6 +76,7 @@ class Run:
     steps: int
     """Steps to converge, or (censored) the step budget."""
     budget: int
+    max_episode_steps: int
     wall_time_s: float
     evaluation: dict[str, float | None]
     directory: Path
@@ -140,6 +141,7 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
         episodes=s["converged_episode"] + 1 if converged else s["episodes"],
         steps=s["converged_step"] if converged else s["steps"],
         budget=s["steps"],
+        max_episode_steps=cell["max_episode_steps"],
         wall_time_s=record["wall_time_s"],
         evaluation=_evaluation(record),
         directory=directory,
@@ -215,6 +217,15 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
     return rows
 
 
+def _episode_steps_of(suite: SuiteResults, scenario: str) -> int | None:
+    """The episode cap the suite's cells on ``scenario`` ran with (None: no cell yet), so
+    that the drivers' rows stay comparable to, and as reproducible as, the cells of a
+    scenario whose default episode changed since."""
+    name = scenario_io.load(scenario).name
+    caps = {run.max_episode_steps for run in suite.runs if run.scenario == name}
+    return max(caps) if caps else None
+
+
 def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
     """The scripted drivers on each of the suite's scenarios, by the one evaluation."""
     from lkbench.drivers import make_policy, scripted_policy
@@ -228,7 +239,7 @@ def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
             env = LaneKeepingEnv(
                 scenario,
                 termination="none",
-                max_steps=spec["max_episode_steps"],
+                max_steps=_episode_steps_of(suite, scenario) or spec["max_episode_steps"],
                 beams_deg=scripted_policy(driver).beams_deg,
             )
             policy = make_policy(driver, env.track, env.scenario.vehicle, 0)

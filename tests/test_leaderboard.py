@@ -84,7 +84,7 @@ def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) ->
         "collisions_per_km": 0.0, "steer_rate_straight": 0.1, "steer_rate_curve": 0.3,
     } | evaluation  # fmt: skip
     return Run("oval", "highway", algo, termination, "progress", "-", seed, True, episodes,
-               episodes * 100, 10_000, 1.0, metrics, Path("."))  # fmt: skip
+               episodes * 100, 10_000, 3000, 1.0, metrics, Path("."))  # fmt: skip
 
 
 def test_scheme_order_verdicts_follow_the_rule():

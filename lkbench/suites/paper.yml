@@ -1,7 +1,7 @@
 # The paper's criterion: 10 laps in one training episode (episodes as long as the
 # scenario allows), two tracks per simulator, 5 held-out seeds, the learn suites'
 # budgets (chosen from the tuning runs' steps to converge), so that its racetrack cells
-# are standard's and its sumo-oval none cells learn-none's: the harness copies those.
+# are standard's (and learn-schemes'): the harness copies those.
 # Many hours on 2 cores: run it in the background and rerun the same command until it
 # has finished; every finished cell is kept.
 description: the paper's criterion (10 laps), 2 tracks per simulator, 5 held-out seeds
