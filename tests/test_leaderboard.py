@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from lkbench.claims import INCONCLUSIVE, evaluate_claims, keeps_the_lane, scheme_order
-from lkbench.leaderboard import COLUMNS, Run, load_suite_results
+from lkbench.leaderboard import COLUMNS, Run, SuiteResults, load_suite_results, reference_rows
 from lkbench.publish import write_leaderboards
 from lkbench.testing import run_cli
 
@@ -85,6 +85,19 @@ def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) ->
     } | evaluation  # fmt: skip
     return Run("oval", "highway", algo, termination, "progress", "-", seed, True, episodes,
                episodes * 100, 10_000, 3000, 1.0, metrics, Path("."))  # fmt: skip
+
+
+def test_reference_rows_drive_the_episode_cap_the_cells_ran(monkeypatch):
+    """A suite whose cells ran 50-step episodes gets drivers' rows of 50 steps, whatever
+    the scenario's default is now."""
+    import dataclasses
+
+    short = [dataclasses.replace(_run("dqn", "none", 5, 0), scenario="racetrack",
+                                 max_episode_steps=50)]  # fmt: skip
+    spec = {"scenarios": ["racetrack"], "max_episode_steps": None, "eval_episodes": 1}
+    rows = reference_rows(SuiteResults("s", spec, short, cells=1))
+    assert {row["eval_laps"] for row in rows} == {0.0}  # 10 s of driving: no lap
+    assert all(row["eval_off_track_share"] is not None for row in rows)
 
 
 def test_scheme_order_verdicts_follow_the_rule():
