@@ -202,11 +202,11 @@ def scheme_order(runs: list[Run], algo: str) -> ClaimResult:
 
 def keeps_the_lane(runs: list[Run], algo: str) -> ClaimResult:
     mine = [r for r in runs if r.algo == algo]
-    statement = f"{algo} keeps the lane (evaluation)"
+    claim, statement = f"d ({algo})", f"{algo} keeps the lane (evaluation)"
     off = list(_by_stratum(mine, lambda r: r.evaluation["off_track_share"], _task).values())
     laps = list(_by_stratum(mine, lambda r: r.evaluation["laps"], _task).values())
     if sum(map(len, off)) < MIN_RUNS:
-        return ClaimResult("d", statement, "too few runs", INCONCLUSIVE)
+        return ClaimResult(claim, statement, "too few runs", INCONCLUSIVE)
     o, olow, ohigh = stratified_bootstrap_ci(off)
     n, nlow, nhigh = stratified_bootstrap_ci(laps)
     if ohigh < OFF_TRACK_LIMIT and nlow >= 1.0:
@@ -216,7 +216,7 @@ def keeps_the_lane(runs: list[Run], algo: str) -> ClaimResult:
     else:
         verdict = INCONCLUSIVE
     return ClaimResult(
-        f"d ({algo})",
+        claim,
         statement,
         f"off-track share {o:.1%} [95% CI {olow:.1%}, {ohigh:.1%}], laps {n:.1f} "
         f"[{nlow:.1f}, {nhigh:.1f}]",

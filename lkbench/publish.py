@@ -90,15 +90,18 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
             continue
         rows = aggregate(suite.runs) + reference_rows(suite)
         claims = evaluate_claims(suite.runs)
-        figures = [
-            f
-            for f in (
-                convergence_figure(rows, out / f"{suite.name}-convergence.png"),
-                learning_figure(suite.runs, out / f"{suite.name}-learning.png"),
-                paths_figure(suite.runs, out / f"{suite.name}-paths.png"),
-            )
-            if f is not None
-        ]
+        figures = []
+        for kind, draw, data in (
+            ("convergence", convergence_figure, rows),
+            ("learning", learning_figure, suite.runs),
+            ("paths", paths_figure, suite.runs),
+        ):
+            path = out / f"{suite.name}-{kind}.png"
+            figure = draw(data, path)
+            if figure is None:  # the runs no longer give it: an old one would mislead
+                path.unlink(missing_ok=True)
+            else:
+                figures.append(figure)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
         write_atomic(out / f"{suite.name}.md", markdown(suite, rows, claims, figures).encode())
         written += [out / f"{suite.name}.csv", out / f"{suite.name}.md", *figures]

@@ -63,6 +63,15 @@ def test_regenerating_gives_the_same_bytes(board, tmp_path):
         assert (board / name).read_bytes() == (tmp_path / name).read_bytes(), name
 
 
+def test_a_figure_the_runs_no_longer_give_is_removed(board, tmp_path):
+    assert not (board / "smoke-paths.png").exists()  # no smoke run drives a lap
+    stale = tmp_path / "smoke-paths.png"
+    stale.write_bytes(b"an old figure")
+    write_leaderboards(FIXTURE, tmp_path)
+    assert not stale.exists()
+    assert (tmp_path / "smoke-convergence.png").exists()
+
+
 def test_the_records_are_only_read(tmp_path):
     copy = tmp_path / "results"
     shutil.copytree(FIXTURE, copy)
