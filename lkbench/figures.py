@@ -183,6 +183,7 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
     colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.9, len(schemes)))
     for ax, (scenario, reward) in zip(axes[:, 0], scenarios, strict=True):
         for k, scheme in enumerate(schemes):
+            labelled = False  # the scheme's first bar in this panel names it in the legend
             for i, algo in enumerate(algos):
                 row = next(
                     (
@@ -206,8 +207,9 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                 ax.bar(
                     x, row["episodes_iqm"], width, color=colors[k], yerr=err, capsize=3,
                     hatch="//" if row["censored"] else None, edgecolor="black", lw=0.5,
-                    label=scheme if i == 0 else None,
+                    label=None if labelled else scheme,
                 )  # fmt: skip
+                labelled = True
         ax.set_xticks(range(len(algos)), algos)
         ax.set_ylabel("episodes to converge (IQM, 95% CI)")
         ax.set_title(f"{scenario}, reward {reward}  (hatched: some seeds censored at budget)")

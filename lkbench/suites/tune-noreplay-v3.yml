@@ -1,0 +1,19 @@
+# Tuning (issue: agents that learn the paper's criterion), DQN without replay under the
+# rules of env ids -v3. tune-rules: at its 100,000-step budget and learning rate 3e-3
+# (both chosen under -v2) it reached 10 laps on none of its tuning seeds; on racetrack
+# its best episodes made up to 6 laps and then it forgot them, on sumo-oval it never
+# completed a lap (full-length episodes, mostly off the road). A spun-off car no longer
+# ends its episode, so 100,000 steps hold 30-50 episodes. Twice the budget, at the
+# current rate and at the slower 1e-3 (steadier without replay or target network?).
+# Scheme none, the default reward, both tracks of learn-none, tuning seeds 0-4 only.
+description: DQN without replay under the v3 rules, learning rate 3e-3 vs 1e-3 at 200k steps, tuning seeds 0-4, learned = 10 laps
+algorithms: [dqn-noreplay]
+terminations: [none]
+scenarios: [racetrack, sumo-oval]
+seeds: [0, 1, 2, 3, 4]
+reward: penalised
+steps: {dqn-noreplay: 200000}
+hyperparameters:
+  dqn-noreplay: [{learning_rate: 0.003}, {learning_rate: 0.001}]
+learned_laps: 10
+eval_episodes: 3
