@@ -175,15 +175,21 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
     scenarios = sorted({(r["scenario"], r["reward"]) for r in rows})
     algos = sorted({contestant(r["algorithm"], r["overrides"]) for r in rows})
     plt = _pyplot()
+    from matplotlib.patches import Patch
+
     fig, axes = plt.subplots(
         len(scenarios), 1, figsize=(11, 4.2 * len(scenarios)), dpi=100, squeeze=False
     )
     schemes = [s for s in SCHEMES if any(r["termination"] == s for r in rows)]
     width = 0.8 / len(schemes)
     colors = plt.get_cmap("viridis")(np.linspace(0.1, 0.9, len(schemes)))
+    # Proxy patches: a bar's own patch would carry its hatch into the legend.
+    legend = [
+        Patch(facecolor=colors[k], edgecolor="black", lw=0.5, label=scheme)
+        for k, scheme in enumerate(schemes)
+    ] + [Patch(facecolor="white", edgecolor="black", hatch="//", label="some seeds censored")]
     for ax, (scenario, reward) in zip(axes[:, 0], scenarios, strict=True):
         for k, scheme in enumerate(schemes):
-            labelled = False  # the scheme's first bar in this panel names it in the legend
             for i, algo in enumerate(algos):
                 row = next(
                     (
@@ -207,13 +213,11 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                 ax.bar(
                     x, row["episodes_iqm"], width, color=colors[k], yerr=err, capsize=3,
                     hatch="//" if row["censored"] else None, edgecolor="black", lw=0.5,
-                    label=None if labelled else scheme,
                 )  # fmt: skip
-                labelled = True
         ax.set_xticks(range(len(algos)), algos)
         ax.set_ylabel("episodes to converge (IQM, 95% CI)")
         ax.set_title(f"{scenario}, reward {reward}  (hatched: some seeds censored at budget)")
-        ax.legend(title="termination", fontsize=8)
+        ax.legend(handles=legend, title="termination", fontsize=8)
     fig.tight_layout()
     return _save(plt, fig, out)
 
