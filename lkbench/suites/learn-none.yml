@@ -9,13 +9,16 @@
 # the fixed rules uses seeds nobody had looked at: 200-204. Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
 # without replay converged in about half of the tuning runs within 60k). TD3 and SAC
-# are in learn-none-sb3.
+# are in learn-none-sb3. DQN without replay is out until its settings are tuned again
+# under the -v3 rules (tune-rules: 0 of its 10 tuning cells at 10 laps, where the other
+# three agents' settings held: 39 of 40 in all; tune-noreplay-v3); its four cells of
+# seeds 200-201 under the old settings stay committed.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
-algorithms: [qlearn, dqn, dqn-noreplay, ddac]
+algorithms: [qlearn, dqn, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [200, 201, 202, 203, 204]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000}
+steps: {qlearn: 150000, dqn: 80000, ddac: 80000}
 learned_laps: 10
 eval_episodes: 3
