@@ -4,7 +4,7 @@
 # training episode of at most the scenario's episode (racetrack 3,000 steps = 600 s,
 # sumo-oval 4,000 = 800 s). Its first run, on held-out seeds 100-104 under the rules of
 # lkbench/*-v2 (a horizontal turn ended the episode off the track too; sumo-oval's
-# episodes lasted 600 s), found the two faults those rules fixed; its records stay
+# episodes lasted 600 s), found the two faults that -v3 fixes; its records stay
 # committed (results/learn-none, cell ids suite.json no longer lists). The check of
 # the fixed rules uses seeds nobody had looked at: 200-204. Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
