@@ -235,11 +235,12 @@ def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
     spec = suite.suite
     rows = []
     for scenario in spec["scenarios"]:
+        max_steps = _episode_steps_of(suite, scenario) or spec["max_episode_steps"]
         for driver in REFERENCE_DRIVERS:
             env = LaneKeepingEnv(
                 scenario,
                 termination="none",
-                max_steps=_episode_steps_of(suite, scenario) or spec["max_episode_steps"],
+                max_steps=max_steps,
                 beams_deg=scripted_policy(driver).beams_deg,
             )
             policy = make_policy(driver, env.track, env.scenario.vehicle, 0)
