@@ -6,6 +6,11 @@
 # ends its episode, so 100,000 steps hold 30-50 episodes. Twice the budget, at the
 # current rate and at the slower 1e-3 (steadier without replay or target network?).
 # Scheme none, the default reward, both tracks of learn-none, tuning seeds 0-4 only.
+# The pick, fixed before the results (session 6): the learning rate with more of its 10
+# cells at 10 laps; on a tie, the higher mean evaluation laps over its 10 cells. The
+# 200,000-step budget then becomes DQN without replay's in every learn suite, under all
+# four schemes (one budget per algorithm: censoring at the budget is then the same
+# across schemes, which claim c compares).
 description: DQN without replay under the v3 rules, learning rate 3e-3 vs 1e-3 at 200k steps, tuning seeds 0-4, learned = 10 laps
 algorithms: [dqn-noreplay]
 terminations: [none]
