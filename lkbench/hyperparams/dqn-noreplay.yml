@@ -6,7 +6,7 @@ default:
   observation: tiles
   table_size: 2048
   net_arch: [64]
-  learning_rate: 0.003  # tune-noreplay: 3e-3 over 1e-3 (and 3e-4 in probes)
+  learning_rate: 0.003  # tune-noreplay: 3e-3 over 1e-3 (and 3e-4 in probes); tune-noreplay-v3 (-v3 rules, 200k steps): 3e-3 over 1e-3, 8 vs 6 of 10 cells at 10 laps
   gamma: 0.98
   target_update_interval: 1
   exploration_fraction: 0.3
