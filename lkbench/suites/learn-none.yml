@@ -11,8 +11,8 @@
 # without replay converged in about half of the tuning runs within 60k). TD3 and SAC
 # are in learn-none-sb3. DQN without replay is out until its settings are tuned again
 # under the -v3 rules (tune-rules: 0 of its 10 tuning cells at 10 laps, where the other
-# three agents' settings held: 29 of their 30; tune-noreplay-v3); its four cells of
-# seeds 200-201 under the old settings stay committed.
+# three agents' settings held: 29 of their 30; tune-noreplay-v3, tune-noreplay-budget);
+# its four cells of seeds 200-201 under the old settings stay committed.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
 algorithms: [qlearn, dqn, ddac]
 terminations: [none]

@@ -11,6 +11,8 @@
 # 200,000-step budget then becomes DQN without replay's in every learn suite, under all
 # four schemes (one budget per algorithm: censoring at the budget is then the same
 # across schemes, which claim c compares).
+# Outcome: 3e-3 (8 of 10 against 6), but sumo-oval reached 10 laps on 3 of 5 seeds only,
+# so the 200,000 steps did not go into the learn suites: tune-noreplay-budget tries 400,000.
 description: DQN without replay under the v3 rules, learning rate 3e-3 vs 1e-3 at 200k steps, tuning seeds 0-4, learned = 10 laps
 algorithms: [dqn-noreplay]
 terminations: [none]
