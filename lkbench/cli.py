@@ -332,6 +332,13 @@ def train(
         int | None, typer.Option(min=1, help="Episode step limit (default: scenario's).")
     ] = None,
     tensorboard: Annotated[str | None, typer.Option(help="TensorBoard log directory.")] = None,
+    stop_when_learned: Annotated[
+        bool,
+        typer.Option(
+            help="End training with the first episode of the learned laps (the model saved "
+            "is the policy of that moment) instead of spending the whole --steps budget."
+        ),
+    ] = False,
     force: Annotated[
         bool, typer.Option(help="Delete an existing run directory at --out first.")
     ] = False,
@@ -405,6 +412,7 @@ def train(
                 max_episode_steps=max_episode_steps,
                 tensorboard=tensorboard,
                 checkpoint_every_s=checkpoint_every,
+                stop_when_learned=stop_when_learned,
             )
         algo, scenario, termination, seed = (
             config.algo,
@@ -452,7 +460,8 @@ def train(
             if conv is not None
             else "not within the budget"
         )
-        + f"; {summary['steps_per_s']:.0f} steps/s -> {out}",
+        + f"; {summary['steps_trained']:,} steps trained, {summary['steps_per_s']:.0f} steps/s"
+        + f" -> {out}",
         soft_wrap=True,
     )
 

@@ -148,11 +148,19 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
     )
 
 
+#: How a cell's training ended, by its suite's ``stop_when_learned``.
+TRAINING = {
+    False: "the whole budget",
+    True: "until the first learned episode (stop_when_learned): "
+    "the evaluation drives the policy of that moment",
+}
+
+
 def load_suite_results(suite_dir: Path) -> SuiteResults:
     """The finished cells that ``suite.json`` lists (cells of older definitions of the
     suite, left in the directory, are not part of it)."""
     meta = read_json(suite_dir / "suite.json")
-    runs, provenance = [], defaultdict(set)
+    runs, provenance, stops = [], defaultdict(set), set()
     for cell_id in meta["cells"]:
         directory = suite_dir / cell_id
         if status(directory) is not Status.FINISHED:
@@ -171,6 +179,9 @@ def load_suite_results(suite_dir: Path) -> SuiteResults:
         # The code that ran is the version the cell's id hashes: the records' own field
         # came from the install's metadata, which an old editable install left at 0.1.0.
         provenance["lkbench"].add(str(record["cell"]["identity"]["lkbench"]))
+        stops.add(bool(record["cell"].get("stop_when_learned")))
+    if True in stops:  # said only where it applies: older leaderboards keep their bytes
+        provenance["training"] = {TRAINING[stop] for stop in stops}
     return SuiteResults(
         name=suite_dir.name,
         suite=meta["suite"],

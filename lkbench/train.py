@@ -62,6 +62,9 @@ class TrainConfig:
     tensorboard: str | None = None
     checkpoint_every_s: float = CHECKPOINT_EVERY_S
     """Wall seconds between checkpoints (taken at episode ends; 0: every episode)."""
+    stop_when_learned: bool = False
+    """End training with the first episode of the learned laps instead of spending
+    the whole budget (the saved model is the policy of that moment)."""
 
 
 def make_env(
@@ -224,12 +227,14 @@ def train(
         env.np_random.bit_generator.state = state.env_rng
     checkpoints = Checkpointer(out, agent, env, config.checkpoint_every_s)
     start = time.perf_counter()
+    trained = [start_step]
 
     def callback(step: int) -> bool:
+        trained[0] = step
         if on_step is not None:
             on_step(step, convergence)
         checkpoints.after_step(step, logged)
-        return True
+        return not (config.stop_when_learned and convergence.episode is not None)
 
     try:
         agent.learn(total, callback, start_step)
@@ -244,13 +249,14 @@ def train(
         "termination": config.termination,
         "seed": config.seed,
         "steps": total,
+        "steps_trained": trained[0],
         "episodes": convergence.episodes,
         "learned_laps": convergence.learned_laps,
         "converged_episode": convergence.episode,
         "converged_step": convergence.step,
         "best_laps": convergence.best_laps,
         "wall_time_s": round(logged.wall_time_s, 2),
-        "steps_per_s": round((total - start_step) / elapsed, 1),
+        "steps_per_s": round((trained[0] - start_step) / elapsed, 1),
         "model": model.name,
     }
     write_json(out / "summary.json", summary)

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ from lkbench.agents.base import TrainingDiverged, load_hyperparameters, parse_ov
 from lkbench.agents.params import DDACParams, QLearningParams
 from lkbench.agents.registry import ALGORITHMS
 from lkbench.agents.tiles import ActionTiles, TileCoder
+from lkbench.drivers import make_policy
 from lkbench.env import LaneKeepingEnv
 from lkbench.errors import InputError
 from lkbench.evaluation import evaluate
@@ -134,6 +136,53 @@ def _tiny_config(algo: str, out: Path, steps: int = 400, seed: int = 0) -> Train
         max_episode_steps=120,
         learned_laps=1,
     )
+
+
+class _CenterlineLearner:
+    """A scripted stand-in for a learner (its policy is the centreline driver's, so it
+    laps in its first episode): what ``train`` does around ``Agent.learn``, on the
+    real env, is under test, not learning."""
+
+    def __init__(self, env) -> None:
+        self.env = env
+        self.pilot = make_policy(
+            "centerline", env.unwrapped.track, env.unwrapped.scenario.vehicle, 0
+        )
+
+    def learn(self, total_steps: int, callback, start_step: int = 0) -> None:
+        obs, info = self.env.reset(seed=0)
+        for step in range(start_step + 1, total_steps + 1):
+            obs, _, terminated, truncated, info = self.env.step(self.pilot.act(obs, info["scr"]))
+            if terminated or truncated:
+                obs, info = self.env.reset()
+            if not callback(step):
+                return
+
+    def save(self, directory: Path) -> Path:
+        path = directory / "model.txt"
+        path.write_text("scripted\n")
+        return path
+
+
+@pytest.mark.parametrize("stop", [False, True])
+def test_stop_when_learned_ends_training_with_the_first_learned_episode(
+    tmp_path, monkeypatch, stop
+):
+    scripted = SimpleNamespace(params=QLearningParams, make=lambda env, *_: _CenterlineLearner(env))
+    monkeypatch.setattr("lkbench.train.algorithm", lambda name: scripted)
+    config = dataclasses.replace(
+        _tiny_config("qlearn", tmp_path / "run", steps=1500),
+        max_episode_steps=300,  # the centreline driver laps racetrack in ~200 steps
+        stop_when_learned=stop,
+        checkpoint_every_s=1e9,
+    )
+    summary = train(config)
+    assert summary["converged_episode"] == 0 and summary["converged_step"] == 300
+    assert summary["steps"] == 1500  # the budget, as recorded either way
+    if stop:
+        assert summary["steps_trained"] == 300 and summary["episodes"] == 1
+    else:
+        assert summary["steps_trained"] == 1500 and summary["episodes"] == 5
 
 
 @pytest.mark.parametrize("algo", ["qlearn", "dqn", "ddac"])

@@ -55,13 +55,15 @@ def test_suite_errors_name_the_file_and_line(tmp_path):
         "seeds: [1, -2]\n"
         "stepz: {qlearn: 10}\n"
         "steps: {qlearn: many, ddac: 5}\n"
-        "eval_episodes: 0\n",
+        "eval_episodes: 0\n"
+        "stop_when_learned: yes please\n",
     )
     with pytest.raises(SuiteError) as info:
         load_suite(bad)
     assert [str(p) for p in info.value.problems] == [f"{bad}:5: unknown key 'stepz'; known: "
         "algorithms, description, eval_episodes, hyperparameters, learned_laps, "
-        "max_episode_steps, reward, scenarios, seeds, steps, terminations"]  # fmt: skip
+        "max_episode_steps, reward, scenarios, seeds, steps, stop_when_learned, "
+        "terminations"]  # fmt: skip
     del_typo = _write(tmp_path / "bad2.yml", bad.read_text().replace("stepz: {qlearn: 10}\n", ""))
     with pytest.raises(SuiteError) as info:
         load_suite(del_typo)
@@ -72,6 +74,7 @@ def test_suite_errors_name_the_file_and_line(tmp_path):
     assert f"{del_typo}:5: steps.qlearn must be a positive integer, got 'many'" in got
     assert any(g.startswith(f"{del_typo}:5: steps.ddac: 'ddac' is not one of") for g in got)
     assert f"{del_typo}:6: eval_episodes must be a positive integer, got 0" in got
+    assert f"{del_typo}:7: stop_when_learned must be true or false" in got
 
 
 def test_cli_rejects_a_bad_suite_with_one_line_per_problem(tmp_path):
@@ -142,6 +145,12 @@ def test_cell_identity_follows_the_resolved_configuration(tmp_path):
     assert tuned.cell_id != a.cell_id
     longer = expand(load_suite(_write(tmp_path / "d.yml", base + "steps: {ddac: 123}\n")))[0]
     assert longer.cell_id != a.cell_id and longer.steps == 123
+    stops, keeps = (
+        expand(load_suite(_write(tmp_path / f"{v}.yml", base + f"stop_when_learned: {v}\n")))[0]
+        for v in ("true", "false")
+    )
+    assert stops.cell_id != a.cell_id and stops.stop_when_learned
+    assert keeps.cell_id == a.cell_id  # false is the default: ids from before the key hold
 
 
 def test_a_schemes_revision_changes_the_ids_of_its_cells_only(tmp_path, monkeypatch):

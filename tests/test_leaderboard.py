@@ -16,8 +16,16 @@ from pathlib import Path
 import pytest
 
 from lkbench.claims import INCONCLUSIVE, evaluate_claims, keeps_the_lane, scheme_order
-from lkbench.leaderboard import COLUMNS, Run, SuiteResults, load_suite_results, reference_rows
+from lkbench.leaderboard import (
+    COLUMNS,
+    TRAINING,
+    Run,
+    SuiteResults,
+    load_suite_results,
+    reference_rows,
+)
 from lkbench.publish import write_leaderboards
+from lkbench.records import read_json, write_json
 from lkbench.testing import run_cli
 
 DATA = Path(__file__).parent / "data"
@@ -85,6 +93,17 @@ def test_markdown_carries_provenance_and_claims(board):
     for needle in ("## Provenance", "git commit", "stable-baselines3", "python", "machine",
                    "## The paper's claims", "| a1 |", "inconclusive"):  # fmt: skip
         assert needle in text, needle
+
+
+def test_provenance_says_when_training_stopped_at_the_first_learned_episode(tmp_path):
+    copy = tmp_path / "results"
+    shutil.copytree(FIXTURE, copy)
+    assert "training" not in load_suite_results(copy / "smoke").provenance  # whole budgets
+    record_path = sorted((copy / "smoke").glob("*/record.json"))[0]
+    record = read_json(record_path)
+    record["cell"]["stop_when_learned"] = True
+    write_json(record_path, record)
+    assert load_suite_results(copy / "smoke").provenance["training"] == sorted(TRAINING.values())
 
 
 def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) -> Run:

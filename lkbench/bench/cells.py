@@ -59,6 +59,8 @@ class Cell:
     eval_episodes: int
     hp: dict[str, Any] = field(default_factory=dict)
     """The suite's hyperparameter overrides for this algorithm."""
+    stop_when_learned: bool = False
+    """Training ends with the first episode of the learned laps (the suite's key)."""
     identity: dict[str, Any] = field(default_factory=dict, compare=False)
     """What the id hashes: this configuration, the resolved hyperparameters, the
     scenario file's hash, lkbench's version and sensor convention."""
@@ -130,6 +132,7 @@ def _cells_of(
             "learned_laps": suite.learned_laps or sc.episode.learned_laps,
             "eval_episodes": suite.eval_episodes,
             "hp": hp,
+            "stop_when_learned": suite.stop_when_learned,
         }
         identity = config | {
             "scenario": sc.name,
@@ -141,6 +144,8 @@ def _cells_of(
         revision = termination_scheme(termination).revision
         if revision > 1:  # revision 1 adds nothing: ids from before revisions stay valid
             identity["termination_revision"] = revision
+        if not suite.stop_when_learned:  # whole-budget cells keep the ids from before the key
+            del identity["stop_when_learned"]
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
 

@@ -18,6 +18,12 @@ file and line):
 ``max_episode_steps`` training and evaluation episode cap (default: the scenario's)
 ``learned_laps``     laps in one training episode that count as learned (default: scenario's)
 ``eval_episodes``    evaluation episodes per cell (default 3)
+``stop_when_learned`` true: a cell's training ends with its first episode of the learned
+                     laps, and the evaluation drives the policy of that moment (default
+                     false: it trains its whole budget). The schedules follow the
+                     budget and training is deterministic, so the convergence columns
+                     are the whole-budget run's; the evaluated policy and the wall time
+                     differ.
 
 The grid is the product algorithms x terminations x scenarios x seeds (x rewards, x
 each algorithm's override sets).
@@ -74,6 +80,7 @@ class Suite:
     max_episode_steps: int | None = None
     learned_laps: int | None = None
     eval_episodes: int = 3
+    stop_when_learned: bool = False
     source: str = ""
 
     @property
@@ -165,6 +172,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
         max_episode_steps=values.get("max_episode_steps"),
         learned_laps=values.get("learned_laps"),
         eval_episodes=values.get("eval_episodes", 3),
+        stop_when_learned=values.get("stop_when_learned", False),
         source=file,
     )
 
@@ -242,6 +250,8 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
             report(key, f"{key} must be a positive integer, got {value!r}")
+    if not isinstance(values.get("stop_when_learned", False), bool):
+        report("stop_when_learned", "stop_when_learned must be true or false")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
 

@@ -64,6 +64,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
         reward=cell["reward"],
         learned_laps=cell["learned_laps"],
         max_episode_steps=cell["max_episode_steps"],
+        stop_when_learned=cell.get("stop_when_learned", False),  # absent in older cells
     )
     summary = train(config, on_step=report)
     _cfg, agent, env = load_run(cell_dir / "run")
