@@ -9,16 +9,22 @@
 # the fixed rules uses seeds nobody had looked at: 200-204. Budgets above the
 # tuning runs' steps to converge (their IQM: Q-learning 38k, DQN 30k, DDAC 22k; DQN
 # without replay converged in about half of the tuning runs within 60k). TD3 and SAC
-# are in learn-none-sb3. DQN without replay is out until its settings are tuned again
-# under the -v3 rules (tune-rules: 0 of its 10 tuning cells at 10 laps, where the other
-# three agents' settings held: 29 of their 30; tune-noreplay-v3, tune-noreplay-budget);
-# its four cells of seeds 200-201 under the old settings stay committed.
+# are in learn-none-sb3. DQN without replay was out until its settings were tuned again
+# under the -v3 rules (tune-rules: 0 of its 10 tuning cells at 10 laps under the old
+# settings, where the other three agents' settings held: 29 of their 30; its four
+# cells of seeds 200-201 under the old settings stay committed). It is back with the
+# settings the tuning suites chose by their written rules: learning rate 3e-3
+# (tune-noreplay-v3) and 400,000 steps with the exploration schedule of 0.3 of 200,000
+# (tune-noreplay-budget: 4 of 5 tuning seeds on sumo-oval at 10 laps within 400,000).
+# Every cell trains its whole budget, as the other agents' cells here did.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
-algorithms: [qlearn, dqn, ddac]
+algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [200, 201, 202, 203, 204]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, ddac: 80000}
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
+hyperparameters:
+  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3

@@ -4,12 +4,23 @@
 # Its cells for the paper's four agents are the same experiments (same ids) as the
 # racetrack cells of learn-none and learn-schemes: the harness copies the ones those
 # suites finished instead of running them again.
+# Cells stop with their first 10-lap episode (stop_when_learned): the convergence
+# columns are those the whole budget gives (nothing changes before the stop), the
+# evaluation drives the policy that had just learned, and a cell costs the time it
+# takes to learn (DQN without replay's 400,000 steps would otherwise make its cells
+# alone many hours). The key and DQN without replay's new budget made every cell new:
+# the cells finished before (learn-schemes', seeds 100-102 of out-of-track and
+# out-of-track+stuck)
+# stay in results/ under ids suite.json no longer lists.
 description: every algorithm x 4 schemes on racetrack, held-out seeds 100-104, learned = 10 laps
 algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 100000, ddac: 80000, td3: 80000, sac: 80000}
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000, td3: 80000, sac: 80000}
+hyperparameters:
+  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3
+stop_when_learned: true
