@@ -227,6 +227,20 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
 LOG_AXIS_RATIO = 10
 
 
+def curve_length(runs_of: list[tuple[np.ndarray, bool]]) -> tuple[int, bool]:
+    """Episodes a learning curve covers, and whether a stopped seed cut it short.
+
+    ``runs_of``: each seed's laps per episode and whether it stopped at its learned
+    episode. The curve runs to the median seed's length; but a seed that stopped has no
+    later episodes, and beyond its stop the others' IQM would describe only the seeds
+    still learning (the slower ones), so the curve ends with the first stop."""
+    length = sorted(len(c) for c, _ in runs_of)[len(runs_of) // 2]
+    stops = [len(c) for c, stopped in runs_of if stopped]
+    if stops and min(stops) < length:
+        return min(stops), True
+    return length, False
+
+
 def learning_figure(runs: list[Run], out: Path) -> Path | None:
     """Laps per training episode, IQM over seeds with a 95% band (scheme none)."""
     curves: dict[tuple[str, str], dict[str, list[np.ndarray]]] = defaultdict(
@@ -237,7 +251,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             continue
         rows = _read_csv(run.directory / "run" / "episodes.csv")
         curves[(run.scenario, run.reward)][run.contestant].append(
-            np.array([float(r["laps"]) for r in rows])
+            (np.array([float(r["laps"]) for r in rows]), run.stopped_when_learned)
         )
     if not curves:
         return None
@@ -248,8 +262,11 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
     )
     for ax, panel in zip(axes[:, 0], panels, strict=True):
         ends = []
-        for algo, seeds in sorted(curves[panel].items()):
-            length = sorted(len(c) for c in seeds)[len(seeds) // 2]  # the median run's
+        cut = False
+        for algo, runs_of in sorted(curves[panel].items()):
+            seeds = [c for c, _ in runs_of]
+            length, stopped = curve_length(runs_of)
+            cut = cut or stopped
             xs, mid, low, high = [], [], [], []
             for k in range(length):  # while at least half of the seeds ran episode k
                 values = [c[k] for c in seeds if len(c) > k]
@@ -271,7 +288,10 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             ax.set_xscale("log")
         ax.set_xlabel("training episode" + (" (log scale)" if log else ""))
         ax.set_ylabel("laps in the episode (IQM)")
-        ax.set_title(f"{panel[0]}, reward {panel[1]}, scheme none")
+        ax.set_title(
+            f"{panel[0]}, reward {panel[1]}, scheme none"
+            + (" (a curve ends where its first seed stopped, having learned)" if cut else "")
+        )
         ax.legend(fontsize=8)
     fig.tight_layout()
     return _save(plt, fig, out)

@@ -80,6 +80,8 @@ class Run:
     wall_time_s: float
     evaluation: dict[str, float | None]
     directory: Path
+    stopped_when_learned: bool = False
+    """Training ended with the converging episode (the suite's ``stop_when_learned``)."""
 
     @property
     def key(self) -> tuple[str, str, str, str, str, str]:
@@ -145,6 +147,7 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
         wall_time_s=record["wall_time_s"],
         evaluation=_evaluation(record),
         directory=directory,
+        stopped_when_learned=converged and bool(cell.get("stop_when_learned")),
     )
 
 

@@ -13,9 +13,11 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lkbench.claims import INCONCLUSIVE, evaluate_claims, keeps_the_lane, scheme_order
+from lkbench.figures import curve_length
 from lkbench.leaderboard import (
     COLUMNS,
     TRAINING,
@@ -104,6 +106,15 @@ def test_provenance_says_when_training_stopped_at_the_first_learned_episode(tmp_
     record["cell"]["stop_when_learned"] = True
     write_json(record_path, record)
     assert load_suite_results(copy / "smoke").provenance["training"] == sorted(TRAINING.values())
+
+
+def test_a_learning_curve_ends_where_a_seed_stopped_at_its_learned_episode():
+    whole = [(np.zeros(n), False) for n in (30, 40, 50)]
+    assert curve_length(whole) == (40, False)  # the median seed's episodes
+    stopped = [*whole[:2], (np.zeros(12), True)]
+    assert curve_length(stopped) == (12, True)  # no survivors-only tail after a stop
+    late = [*whole[:2], (np.zeros(45), True)]
+    assert curve_length(late) == (40, False)  # a stop past the median cuts nothing
 
 
 def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) -> Run:
