@@ -243,7 +243,7 @@ def curve_length(runs_of: list[tuple[np.ndarray, bool]]) -> tuple[int, bool]:
 
 def learning_figure(runs: list[Run], out: Path) -> Path | None:
     """Laps per training episode, IQM over seeds with a 95% band (scheme none)."""
-    curves: dict[tuple[str, str], dict[str, list[np.ndarray]]] = defaultdict(
+    curves: dict[tuple[str, str], dict[str, list[tuple[np.ndarray, bool]]]] = defaultdict(
         lambda: defaultdict(list)
     )
     for run in runs:
