@@ -278,7 +278,8 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
                 low.append(lo)
                 high.append(hi)
             if xs:
-                (line,) = ax.plot(xs, mid, label=f"{algo} ({len(seeds)} seeds)")
+                plural = "s" if len(seeds) != 1 else ""
+                (line,) = ax.plot(xs, mid, label=f"{algo} ({len(seeds)} seed{plural})")
                 ax.fill_between(xs, low, high, color=line.get_color(), alpha=0.2)
                 ends.append(xs[-1])
         # Runs that end their episodes early (a spin-out trap: thousands of episodes)
