@@ -214,7 +214,9 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                     x, row["episodes_iqm"], width, color=colors[k], yerr=err, capsize=3,
                     hatch="//" if row["censored"] else None, edgecolor="black", lw=0.5,
                 )  # fmt: skip
-        ax.set_xticks(range(len(algos)), algos)
+        # An algorithm's hyperparameter overrides go on a second line: on one line
+        # "dqn-noreplay [exploration_fraction=0.15]" runs into its neighbours' labels.
+        ax.set_xticks(range(len(algos)), [a.replace(" [", "\n[") for a in algos])
         ax.set_ylabel("episodes to converge (IQM, 95% CI)")
         ax.set_title(f"{scenario}, reward {reward}  (hatched: some seeds censored at budget)")
         ax.legend(handles=legend, title="termination", fontsize=8)
