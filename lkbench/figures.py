@@ -243,26 +243,52 @@ def curve_length(runs_of: list[tuple[np.ndarray, bool]]) -> tuple[int, bool]:
     return length, False
 
 
+def share_learned(converged_episodes: list[int | None], horizon: int) -> np.ndarray:
+    """Share of seeds that had learned by each training episode 1..horizon.
+
+    ``converged_episodes``: each seed's episode of convergence, None for a seed that
+    never converged (censored: it counts in the denominator and never rises). Unlike
+    the laps curve this needs no episodes after a seed's stop, so it covers a suite
+    that stops cells at their learned episode to the end."""
+    episodes = np.arange(1, horizon + 1)
+    learned = [e for e in converged_episodes if e is not None]
+    counts = np.array([sum(e <= k for e in learned) for k in episodes], dtype=float)
+    return counts / len(converged_episodes)
+
+
 def learning_figure(runs: list[Run], out: Path) -> Path | None:
-    """Laps per training episode, IQM over seeds with a 95% band (scheme none)."""
+    """Scheme none: laps per training episode, IQM over seeds with a 95% band (left),
+    and the share of seeds that had learned by each episode (right)."""
     curves: dict[tuple[str, str], dict[str, list[tuple[np.ndarray, bool]]]] = defaultdict(
+        lambda: defaultdict(list)
+    )
+    learned_at: dict[tuple[str, str], dict[str, list[int | None]]] = defaultdict(
         lambda: defaultdict(list)
     )
     for run in runs:
         if run.termination != "none":
             continue
         rows = _read_csv(run.directory / "run" / "episodes.csv")
-        curves[(run.scenario, run.reward)][run.contestant].append(
+        panel = (run.scenario, run.reward)
+        curves[panel][run.contestant].append(
             (np.array([float(r["laps"]) for r in rows]), run.stopped_when_learned)
         )
+        learned_at[panel][run.contestant].append(run.episodes if run.converged else None)
     if not curves:
         return None
     plt = _pyplot()
     panels = sorted(curves)
     fig, axes = plt.subplots(
-        len(panels), 1, figsize=(10, 3.8 * len(panels)), dpi=100, squeeze=False
+        len(panels),
+        2,
+        figsize=(15, 3.8 * len(panels)),
+        dpi=100,
+        squeeze=False,
+        gridspec_kw={"width_ratios": [2, 1]},
     )
-    for ax, panel in zip(axes[:, 0], panels, strict=True):
+    for row, panel in zip(axes, panels, strict=True):
+        _share_learned_panel(row[1], learned_at[panel])
+        ax = row[0]
         ends = []
         cut = False
         for algo, runs_of in sorted(curves[panel].items()):
@@ -293,8 +319,21 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         ax.set_ylabel("laps in the episode (IQM)")
         ax.set_title(
             f"{panel[0]}, reward {panel[1]}, scheme none"
-            + (" (a curve ends where its first seed stopped, having learned)" if cut else "")
+            + ("\n(a curve ends where its first seed stopped, having learned)" if cut else "")
         )
         ax.legend(fontsize=8)
     fig.tight_layout()
     return _save(plt, fig, out)
+
+
+def _share_learned_panel(ax: Any, learned_at: dict[str, list[int | None]]) -> None:
+    """Step curves of :func:`share_learned` per algorithm, to the last seed's episode."""
+    horizon = max((e for seeds in learned_at.values() for e in seeds if e is not None), default=1)
+    for algo, seeds in sorted(learned_at.items()):
+        share = share_learned(seeds, horizon)
+        ax.step(np.arange(1, horizon + 1), 100 * share, where="post", label=algo)
+    ax.set_ylim(-3, 103)
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("seeds that had learned (%)")
+    ax.set_title("seeds that had reached the suite's learned laps")
+    ax.legend(fontsize=7)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from lkbench.claims import INCONCLUSIVE, evaluate_claims, keeps_the_lane, scheme_order
-from lkbench.figures import curve_length
+from lkbench.figures import curve_length, share_learned
 from lkbench.leaderboard import (
     COLUMNS,
     TRAINING,
@@ -115,6 +115,12 @@ def test_a_learning_curve_ends_where_a_seed_stopped_at_its_learned_episode():
     assert curve_length(stopped) == (12, True)  # no survivors-only tail after a stop
     late = [*whole[:2], (np.zeros(45), True)]
     assert curve_length(late) == (40, False)  # a stop past the median cuts nothing
+
+
+def test_the_share_of_seeds_learned_counts_censored_seeds_and_never_falls():
+    # Seeds learned in episodes 2 and 4; a third never did (censored: stays below).
+    assert share_learned([4, None, 2], horizon=5).tolist() == [0, 1 / 3, 1 / 3, 2 / 3, 2 / 3]
+    assert share_learned([None, None], horizon=3).tolist() == [0, 0, 0]
 
 
 def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) -> Run:
