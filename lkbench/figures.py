@@ -45,6 +45,13 @@ def _pyplot():
     return plt
 
 
+def _whole_numbers() -> Any:
+    """A tick locator for episode axes (matplotlib loads with the first figure)."""
+    from matplotlib.ticker import MaxNLocator
+
+    return MaxNLocator(integer=True)
+
+
 def _save(plt, fig, out: Path) -> Path:
     """PNG bytes without metadata that varies, written atomically."""
     buffer = io.BytesIO()
@@ -265,6 +272,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
     learned_at: dict[tuple[str, str], dict[str, list[int | None]]] = defaultdict(
         lambda: defaultdict(list)
     )
+    episodes_run: dict[tuple[str, str], int] = defaultdict(int)
     for run in runs:
         if run.termination != "none":
             continue
@@ -274,6 +282,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             (np.array([float(r["laps"]) for r in rows]), run.stopped_when_learned)
         )
         learned_at[panel][run.contestant].append(run.episodes if run.converged else None)
+        episodes_run[panel] = max(episodes_run[panel], len(rows))
     if not curves:
         return None
     plt = _pyplot()
@@ -287,7 +296,7 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         gridspec_kw={"width_ratios": [2, 1]},
     )
     for row, panel in zip(axes, panels, strict=True):
-        _share_learned_panel(row[1], learned_at[panel])
+        _share_learned_panel(row[1], learned_at[panel], episodes_run[panel])
         ax = row[0]
         ends = []
         cut = False
@@ -315,6 +324,8 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         log = bool(ends) and max(ends) > LOG_AXIS_RATIO * min(ends)
         if log:
             ax.set_xscale("log")
+        else:  # episodes are whole: no 2.5 on a short run's axis
+            ax.xaxis.set_major_locator(_whole_numbers())
         ax.set_xlabel("training episode" + (" (log scale)" if log else ""))
         ax.set_ylabel("laps in the episode (IQM)")
         ax.set_title(
@@ -326,13 +337,18 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
     return _save(plt, fig, out)
 
 
-def _share_learned_panel(ax: Any, learned_at: dict[str, list[int | None]]) -> None:
-    """Step curves of :func:`share_learned` per algorithm, to the last seed's episode."""
-    horizon = max((e for seeds in learned_at.values() for e in seeds if e is not None), default=1)
+def _share_learned_panel(
+    ax: Any, learned_at: dict[str, list[int | None]], episodes_run: int
+) -> None:
+    """Step curves of :func:`share_learned` per algorithm, to the last seed's learned
+    episode (to the longest run's end when no seed learned: a flat line, not a dot)."""
+    learned = [e for seeds in learned_at.values() for e in seeds if e is not None]
+    horizon = max(learned) if learned else episodes_run
     for algo, seeds in sorted(learned_at.items()):
         share = share_learned(seeds, horizon)
         ax.step(np.arange(1, horizon + 1), 100 * share, where="post", label=algo)
     ax.set_ylim(-3, 103)
+    ax.xaxis.set_major_locator(_whole_numbers())
     ax.set_xlabel("training episode")
     ax.set_ylabel("seeds that had learned (%)")
     ax.set_title("seeds that had reached the suite's learned laps")
