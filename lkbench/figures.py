@@ -272,7 +272,6 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
     learned_at: dict[tuple[str, str], dict[str, list[int | None]]] = defaultdict(
         lambda: defaultdict(list)
     )
-    episodes_run: dict[tuple[str, str], int] = defaultdict(int)
     for run in runs:
         if run.termination != "none":
             continue
@@ -282,7 +281,6 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             (np.array([float(r["laps"]) for r in rows]), run.stopped_when_learned)
         )
         learned_at[panel][run.contestant].append(run.episodes if run.converged else None)
-        episodes_run[panel] = max(episodes_run[panel], len(rows))
     if not curves:
         return None
     plt = _pyplot()
@@ -296,7 +294,8 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
         gridspec_kw={"width_ratios": [2, 1]},
     )
     for row, panel in zip(axes, panels, strict=True):
-        _share_learned_panel(row[1], learned_at[panel], episodes_run[panel])
+        longest = max(len(c) for runs_of in curves[panel].values() for c, _ in runs_of)
+        _share_learned_panel(row[1], learned_at[panel], longest)
         ax = row[0]
         ends = []
         cut = False
