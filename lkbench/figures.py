@@ -180,7 +180,7 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
     if not rows:
         return None
     scenarios = sorted({(r["scenario"], r["reward"]) for r in rows})
-    algos = sorted({contestant(r["algorithm"], r["overrides"]) for r in rows})
+    algos = sorted({(r["algorithm"], r["overrides"]) for r in rows}, key=lambda a: contestant(*a))
     plt = _pyplot()
     from matplotlib.patches import Patch
 
@@ -205,7 +205,7 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                         if (
                             r["scenario"],
                             r["reward"],
-                            contestant(r["algorithm"], r["overrides"]),
+                            (r["algorithm"], r["overrides"]),
                             r["termination"],
                         )
                         == (scenario, reward, algo, scheme)
@@ -223,7 +223,7 @@ def convergence_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
                 )  # fmt: skip
         # An algorithm's hyperparameter overrides go on a second line: on one line
         # "dqn-noreplay [exploration_fraction=0.15]" runs into its neighbours' labels.
-        ax.set_xticks(range(len(algos)), [a.replace(" [", "\n[") for a in algos])
+        ax.set_xticks(range(len(algos)), [contestant(*a, separator="\n") for a in algos])
         ax.set_ylabel("episodes to converge (IQM, 95% CI)")
         ax.set_title(f"{scenario}, reward {reward}  (hatched: some seeds censored at budget)")
         ax.legend(handles=legend, title="termination", fontsize=8)
@@ -336,6 +336,10 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
     return _save(plt, fig, out)
 
 
+#: Dash patterns of the share-learned panel's algorithms, in legend order.
+SHARE_LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
+
+
 def _share_learned_panel(
     ax: Any, learned_at: dict[str, list[int | None]], episodes_run: int
 ) -> None:
@@ -343,9 +347,14 @@ def _share_learned_panel(
     episode (to the longest run's end when no seed learned: a flat line, not a dot)."""
     learned = [e for seeds in learned_at.values() for e in seeds if e is not None]
     horizon = max(learned) if learned else episodes_run
-    for algo, seeds in sorted(learned_at.items()):
+    # Algorithms that learned on the same episodes draw the same steps: each its own
+    # dash pattern and a thinner line than the last, so that one never hides another.
+    for k, (algo, seeds) in enumerate(sorted(learned_at.items())):
         share = share_learned(seeds, horizon)
-        ax.step(np.arange(1, horizon + 1), 100 * share, where="post", label=algo)
+        ax.step(
+            np.arange(1, horizon + 1), 100 * share, where="post", label=algo,
+            linestyle=SHARE_LINESTYLES[k % len(SHARE_LINESTYLES)], lw=max(3.0 - 0.5 * k, 1.0),
+        )  # fmt: skip
     ax.set_ylim(-3, 103)
     ax.xaxis.set_major_locator(_whole_numbers())
     ax.set_xlabel("training episode")

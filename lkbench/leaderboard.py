@@ -95,8 +95,10 @@ class Run:
         return contestant(self.algo, self.overrides)
 
 
-def contestant(algo: str, overrides: str) -> str:
-    return algo if overrides == "-" else f"{algo} [{overrides}]"
+def contestant(algo: str, overrides: str, separator: str = " ") -> str:
+    """The algorithm, with its overrides when a sweep gave it any; a figure's tick label
+    passes ``separator="\\n"`` to put them on a line of their own."""
+    return algo if overrides == "-" else f"{algo}{separator}[{overrides}]"
 
 
 @dataclass

@@ -23,6 +23,7 @@ from lkbench.leaderboard import (
     TRAINING,
     Run,
     SuiteResults,
+    contestant,
     load_suite_results,
     reference_rows,
 )
@@ -121,6 +122,12 @@ def test_the_share_of_seeds_learned_counts_censored_seeds_and_never_falls():
     # Seeds learned in episodes 2 and 4; a third never did (censored: stays below).
     assert share_learned([4, None, 2], horizon=5).tolist() == [0, 1 / 3, 1 / 3, 2 / 3, 2 / 3]
     assert share_learned([None, None], horizon=3).tolist() == [0, 0, 0]
+
+
+def test_a_contestant_names_its_overrides_only_when_it_has_some():
+    assert contestant("dqn", "-") == "dqn"
+    assert contestant("dqn", "lr=0.001") == "dqn [lr=0.001]"
+    assert contestant("dqn", "lr=0.001", separator="\n") == "dqn\n[lr=0.001]"  # a tick label
 
 
 def _run(algo: str, termination: str, episodes: int, seed: int, **evaluation) -> Run:
