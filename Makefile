@@ -1,7 +1,7 @@
 # Targets are the commands the README names; each one works on a fresh clone.
 PYTHON ?= python
 
-.PHONY: install test lint format bench drive leaderboards
+.PHONY: install test test-fast lint typecheck format bench drive leaderboards
 
 install:            ## install lkbench and its test tools (editable)
 	$(PYTHON) -m pip install -e ".[test,ray]"
@@ -9,13 +9,19 @@ install:            ## install lkbench and its test tools (editable)
 test:               ## the test suite (what CI runs)
 	$(PYTHON) -m pytest
 
+test-fast:          ## the tests that neither train nor start processes (about a minute)
+	$(PYTHON) -m pytest -m "not slow"
+
 lint:               ## ruff: lint and formatting check
-	ruff check lkbench tests benchmarks
-	ruff format --check lkbench tests benchmarks
+	ruff check lkbench tests benchmarks tools
+	ruff format --check lkbench tests benchmarks tools
+
+typecheck:          ## mypy on lkbench/ (configured in pyproject.toml)
+	mypy
 
 format:             ## ruff: fix what can be fixed, format
-	ruff check --fix lkbench tests benchmarks
-	ruff format lkbench tests benchmarks
+	ruff check --fix lkbench tests benchmarks tools
+	ruff format lkbench tests benchmarks tools
 
 bench:              ## env speed against highway-env, measured in one process
 	$(PYTHON) benchmarks/env_speed.py

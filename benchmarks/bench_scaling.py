@@ -41,7 +41,8 @@ def run(suite: str, results: Path, workers: int) -> float:
 def worker_startup_s(repeats: int = 3) -> float:
     """A cell process's fixed cost: the worker's imports (torch, SB3, lkbench)."""
     code = (
-        "import lkbench.bench.worker, torch, stable_baselines3, lkbench.train, lkbench.evaluation"
+        "import lkbench.bench.worker, torch, stable_baselines3, lkbench.run.train, "
+        "lkbench.run.evaluation"
     )
     times = []
     for _ in range(repeats):

@@ -21,8 +21,8 @@ import gymnasium as gym
 import numpy as np
 
 import lkbench  # noqa: F401  (registers the lkbench ids)
-from lkbench.drivers import make_policy
-from lkbench.env import LaneKeepingEnv
+from lkbench.agents.scripted import make_policy
+from lkbench.task.env import LaneKeepingEnv
 
 
 def highway_env_racetrack(steps: int) -> float:

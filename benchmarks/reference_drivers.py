@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import argparse
 
-from lkbench.drivers import scripted_policy
-from lkbench.env import LaneKeepingEnv
+from lkbench.agents.scripted import scripted_policy
 from lkbench.scenario import bundled_names
+from lkbench.task.env import LaneKeepingEnv
 from lkbench.testing import run_scripted
 
 DRIVERS = ("centerline", "scr-simple")

@@ -3,7 +3,7 @@ the same env stepped in-process, in one run.
 
 The SCR championship's example driver (SimpleDriver) drives both: in-process it calls
 ``env.step`` directly; over the protocol, ``lkbench scr-server`` runs in its own process
-(lockstep) and this process is the client (``lkbench.scr_client``: parsing the state
+(lockstep) and this process is the client (``lkbench.task.sensors.client``: parsing the state
 string, writing the action), as a TORCS-era Python client would be; then the same with
 both processes pinned to one core. TORCS's SCR server is bound to real time: 50 ticks a
 second.
@@ -21,10 +21,10 @@ import subprocess
 import sys
 import time
 
-from lkbench.drivers import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
-from lkbench.env import LaneKeepingEnv
+from lkbench.agents.scripted import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
 from lkbench.scenario import load as load_scenario
-from lkbench.scr_client import SCRClient
+from lkbench.scr.client import SCRClient
+from lkbench.task.env import LaneKeepingEnv
 
 TORCS_TICKS_PER_S = 50
 

@@ -16,8 +16,8 @@ import numpy as np
 
 from lkbench.agents import one_torch_thread
 from lkbench.agents.base import load_hyperparameters
-from lkbench.agents.registry import algorithm
-from lkbench.env import LaneKeepingEnv
+from lkbench.agents.catalog import algorithm
+from lkbench.task.env import LaneKeepingEnv
 
 
 class ShapeTwin(gym.Env):

@@ -14,9 +14,9 @@ import sys
 from pathlib import Path
 
 from lkbench.agents import one_torch_thread
-from lkbench.evaluation import EVAL_SEED_BASE, run_episode
-from lkbench.render import write_video
-from lkbench.train import load_run
+from lkbench.run.evaluation import EVAL_SEED_BASE, run_episode
+from lkbench.run.train import load_run
+from lkbench.task.render import write_video
 
 
 def main(run_dir: str, out: str, scenario: str | None = None) -> None:

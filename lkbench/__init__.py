@@ -2,47 +2,46 @@
 
 Importing lkbench registers one gymnasium id per bundled scenario,
 ``lkbench/<Scenario>-v3`` (e.g. ``lkbench/Racetrack-v3``); registering twice is safe.
+
+The package is layered (``docs/architecture.md``): ``core`` < ``world`` < ``backends``
+< ``scenario`` < ``task`` < ``agents`` < ``run``/``scr`` < ``bench`` < ``report`` <
+``cli``. The names users reach for are importable from here (``lkbench.LaneKeepingEnv``,
+``lkbench.load_scenario``...), loaded on first use so that ``import lkbench`` stays
+light.
 """
 
 from __future__ import annotations
 
-__version__ = "0.2.0"
+from importlib import import_module
+from typing import Any
 
-#: Version suffix of every registered id; bump on any change of dynamics,
-#: reward or observation.
-ENV_VERSION = 3
-# v1: SCR's clockwise sensors; v2: default reward penalised; v3: turning horizontal
-# ends an episode only on the track, sumo-oval's episodes last 4,000 steps
+from lkbench.core.version import ENV_VERSION, __version__
+from lkbench.task.registration import env_id, register_envs
+
+#: Public name -> module that defines it (imported when the name is first used).
+_PUBLIC = {
+    "LaneKeepingEnv": "lkbench.task.env",
+    "SCRState": "lkbench.task.sensors",
+    "FEATURE_SETS": "lkbench.task.features",
+    "Scenario": "lkbench.scenario",
+    "load_scenario": "lkbench.scenario",
+    "make_policy": "lkbench.agents.scripted",
+    "SimpleDriver": "lkbench.agents.scripted",
+    "CenterlineDriver": "lkbench.agents.scripted",
+    "SCRClient": "lkbench.scr.client",
+    "evaluate": "lkbench.run.evaluation",
+    "run_episode": "lkbench.run.evaluation",
+}
+
+__all__ = ["ENV_VERSION", "__version__", "env_id", "register_envs", *_PUBLIC]
 
 
-def env_id(scenario_name: str) -> str:
-    """The gymnasium id of a bundled scenario: racetrack-large -> lkbench/RacetrackLarge-v3."""
-    camel = "".join(part.capitalize() for part in scenario_name.split("-"))
-    return f"lkbench/{camel}-v{ENV_VERSION}"
-
-
-def register_envs() -> list[str]:
-    """Register every bundled scenario with gymnasium; return the ids."""
-    import gymnasium as gym
-    from gymnasium.envs.registration import WrapperSpec
-
-    from lkbench.scenario import bundled_names
-
-    # No max_episode_steps: the env's own step limit (max_steps, the scenario's by
-    # default) names its cause; TimeLimitCause names it for gymnasium's TimeLimit too.
-    cause = WrapperSpec("TimeLimitCause", "lkbench.env:TimeLimitCause", {})
-    ids = []
-    for name in bundled_names():
-        eid = env_id(name)
-        if eid not in gym.registry:
-            gym.register(
-                id=eid,
-                entry_point="lkbench.env:LaneKeepingEnv",
-                kwargs={"scenario": name},
-                additional_wrappers=(cause,),
-            )
-        ids.append(eid)
-    return ids
+def __getattr__(name: str) -> Any:
+    module = _PUBLIC.get(name)
+    if module is None:
+        raise AttributeError(f"module 'lkbench' has no attribute {name!r}")
+    attr = "load" if name == "load_scenario" else name
+    return getattr(import_module(module), attr)
 
 
 register_envs()

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lkbench.drivers import make_policy, scripted_policy
-from lkbench.env import LaneKeepingEnv
-from lkbench.errors import InputError
-from lkbench.evaluation import EpisodeRecord, run_episode
-from lkbench.track import Track
+from lkbench.agents.scripted import make_policy, scripted_policy
+from lkbench.core.errors import InputError
+from lkbench.run.evaluation import EpisodeRecord, run_episode
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.world.track import Track
 
 
 def circle_track(radius: float, width: float, points: int = 720) -> Track:
@@ -49,7 +49,7 @@ def sumo_stadium_track(straight: float, radius: float, width: float) -> Track:
     and read back from SUMO's lane shapes (two lanes)."""
     from lkbench.backends.sumo_network import build_network, track_from_network
     from lkbench.scenario import Scenario, SegmentTrack
-    from lkbench.segments import Arc, Straight
+    from lkbench.world.segments import Arc, Straight
 
     half_turn = Arc(radius, 180.0, "left")
     segments = (Straight(straight), half_turn, Straight(straight), half_turn)
@@ -72,10 +72,24 @@ def run_cli(
     )
 
 
+def invoke(*args: str) -> subprocess.CompletedProcess:
+    """Run ``lkbench ARGS`` in this process (typer's CliRunner), with what
+    :func:`run_cli` returns: for argument, output and exit-code checks that need no
+    process of their own (kill -9, Ctrl-C, UDP and tracebacks do: :func:`run_cli`)."""
+    from typer.testing import CliRunner
+
+    from lkbench.cli import app
+
+    result = CliRunner().invoke(app, list(args), prog_name="lkbench")
+    return subprocess.CompletedProcess(
+        ["lkbench", *args], result.exit_code, result.stdout, result.stderr
+    )
+
+
 def run_scripted(
     env: LaneKeepingEnv, policy: str = "centerline", seed: int = 0, max_steps: int | None = None
 ) -> EpisodeRecord:
-    """One episode of a scripted policy (see ``lkbench.drivers.POLICIES``), recorded.
+    """One episode of a scripted policy (see ``lkbench.agents.scripted.POLICIES``), recorded.
 
     A policy that reads with its own beam angles (``scr-simple``) needs an env built
     with them (``beams_deg=scripted_policy(name).beams_deg``); otherwise it would read

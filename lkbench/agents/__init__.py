@@ -1,6 +1,6 @@
 """The contestants: tile-coded Q-learning (own), and Stable-Baselines3 agents.
 
-Every agent is reached through :data:`lkbench.agents.registry.ALGORITHMS`; torch and
+Every agent is reached through :data:`lkbench.agents.catalog.ALGORITHMS`; torch and
 Stable-Baselines3 are imported only when an SB3 agent is built. Importing lkbench
 changes nothing of the process: where a training process starts (``lkbench train``,
 a bench cell's worker, the benchmarks) it calls :func:`one_torch_thread`.

@@ -17,9 +17,9 @@ from typing import Any, Protocol
 import numpy as np
 import yaml
 
-from lkbench.agents.checks import checked
-from lkbench.errors import InputError
-from lkbench.scr import SCRState
+from lkbench.agents.param_checks import checked
+from lkbench.core.errors import InputError
+from lkbench.task.sensors import SCRState
 
 #: Called after every training step with the number of steps so far; returning
 #: False stops training.

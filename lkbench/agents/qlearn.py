@@ -23,8 +23,8 @@ import numpy as np
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import QLearningParams
 from lkbench.agents.tiles import ActionTiles, state_tiles
-from lkbench.records import read_json, write_json
-from lkbench.scr import SCRState
+from lkbench.core.jsonio import read_json, write_json
+from lkbench.task.sensors import SCRState
 
 MODEL_FILE = "qlearn.npz"
 #: The exploration generator's state in a checkpoint.
@@ -75,7 +75,7 @@ class QLearningAgent:
             obs, reward, terminated, truncated, _ = env.step(self.actions.action(a))
             check_finite("observation", obs, step)
             next_tiles = self._tiles(obs)
-            target = reward
+            target = float(reward)
             if not terminated:
                 target += p.gamma * float(self.weights[next_tiles].sum(axis=0).max())
             error = target - q[a]

@@ -20,7 +20,7 @@ One torch thread per training process: see :func:`lkbench.agents.one_torch_threa
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -28,12 +28,13 @@ from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from lkbench.agents.base import StepCallback, check_finite
 from lkbench.agents.params import DDACParams, DQNNoReplayParams, DQNParams, SACParams, TD3Params
 from lkbench.agents.tiles import ActionTiles, StateTiles, state_tiles
-from lkbench.errors import InputError
-from lkbench.scr import SCRState
+from lkbench.core.errors import InputError
+from lkbench.task.sensors import SCRState
 
 MODEL_FILE = "model.zip"
 REPLAY_FILE = "replay_buffer.pkl"
@@ -69,7 +70,7 @@ def _discrete_env(env: gym.Env, params: Any) -> tuple[gym.Env, ActionTiles, Stat
     if params.observation not in ("features", "tiles"):
         raise InputError(f"observation must be features or tiles, not {params.observation!r}")
     states = state_tiles(env, params) if params.observation == "tiles" else None
-    wrapped = TiledActions(env, actions)
+    wrapped: gym.Env = TiledActions(env, actions)
     if states is not None:
         wrapped = TiledObservations(wrapped, states)
     return wrapped, actions, states
@@ -134,11 +135,11 @@ class SB3Agent:
         learners, the replay memory, as SB3's CheckpointCallback saves them."""
         self.save(directory)
         if getattr(self.model, "replay_buffer", None) is not None:
-            self.model.save_replay_buffer(directory / REPLAY_FILE)
+            cast(OffPolicyAlgorithm, self.model).save_replay_buffer(directory / REPLAY_FILE)
 
     def restore_checkpoint(self, directory: Path) -> None:
         if (directory / REPLAY_FILE).is_file():
-            self.model.load_replay_buffer(directory / REPLAY_FILE)
+            cast(OffPolicyAlgorithm, self.model).load_replay_buffer(directory / REPLAY_FILE)
 
 
 def _common(params: Any, seed: int, tensorboard: str | None) -> dict[str, Any]:
@@ -205,7 +206,7 @@ def make_dqn_noreplay(
 
 
 def _continuous(
-    algo_class: type[BaseAlgorithm],
+    algo_class: type[OffPolicyAlgorithm],
     env: gym.Env,
     params: Any,
     seed: int,
@@ -235,7 +236,13 @@ def make_sac(env: gym.Env, params: SACParams, seed: int, tensorboard: str | None
     return _continuous(SAC, env, params, seed, tensorboard)
 
 
-_CLASSES = {"dqn": DQN, "dqn-noreplay": DQN, "ddac": DDPG, "td3": TD3, "sac": SAC}
+_CLASSES: dict[str, type[OffPolicyAlgorithm]] = {
+    "dqn": DQN,
+    "dqn-noreplay": DQN,
+    "ddac": DDPG,
+    "td3": TD3,
+    "sac": SAC,
+}
 
 
 def load_sb3(algo: str, directory: Path, env: gym.Env, params: Any) -> SB3Agent:

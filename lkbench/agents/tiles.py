@@ -9,12 +9,13 @@ side, used by Q-learning.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import gymnasium as gym
 import numpy as np
 
 from lkbench.agents.params import TileCodingParams
-from lkbench.errors import InputError
+from lkbench.core.errors import InputError
 
 #: Longitudinal tiles: (accel, brake) pairs.
 LONGITUDINAL = {"accel": (1.0, 0.0), "coast": (0.0, 0.0), "brake": (0.0, 1.0)}
@@ -36,9 +37,14 @@ class ActionTiles:
             raise InputError(
                 f"unknown longitudinal tiles {sorted(unknown)}; use {list(LONGITUDINAL)}"
             )
+        self._table  # noqa: B018  (built once, here)
+
+    @cached_property
+    def _table(self) -> np.ndarray:
+        """(steer, accel, brake) of every tile, row ``index``."""
         steer = np.linspace(-1.0, 1.0, self.steer_tiles)
         table = [(s, *LONGITUDINAL[name]) for s in steer for name in self.longitudinal]
-        object.__setattr__(self, "_table", np.array(table, dtype=np.float32))
+        return np.array(table, dtype=np.float32)
 
     @property
     def n(self) -> int:

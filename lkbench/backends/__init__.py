@@ -10,10 +10,10 @@ from importlib import import_module
 from typing import TYPE_CHECKING
 
 from lkbench.backends.base import Backend
-from lkbench.registry import lookup
+from lkbench.core.lookup import lookup
 
 if TYPE_CHECKING:  # the scenario module imports the SCR adapter, which imports backends
-    from lkbench.scenario import Scenario
+    from lkbench.world.spec import Scenario
 
 #: Backend name -> "module:class", imported on first use.
 BACKENDS: dict[str, str] = {

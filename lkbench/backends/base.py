@@ -3,7 +3,7 @@
 A backend knows its simulator and nothing of SCR: it reports the ego's pose and
 velocity (an :class:`EgoReading`, the boundary's one type), the opponents' positions
 and the collisions so far; the SCR adapter does the geometry. The ego is always moved
-by :class:`lkbench.dynamics.VehicleModel`. :class:`BackendBase` holds the logic every
+by :class:`lkbench.world.dynamics.VehicleModel`. :class:`BackendBase` holds the logic every
 backend must apply identically (the ego's start, lane offsets, opponent placement,
 counting contacts), so that "the same track on both simulators" is one code path
 rather than copies kept equal by hand.
@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
-from lkbench.dynamics import VehicleModel, VehicleState
-from lkbench.track import Track
+from lkbench.world.dynamics import VehicleModel, VehicleState
+from lkbench.world.track import Track
 
 if TYPE_CHECKING:
-    from lkbench.scenario import Scenario
+    from lkbench.world.spec import Scenario
 
 #: Opponents are not placed closer than this to the ego's start (m of arc length).
 START_CLEARANCE = 15.0

@@ -9,6 +9,7 @@ from the Track, which is ~100x cheaper than highway-env's OccupancyGrid.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from highway_env.road.road import Road
@@ -23,9 +24,9 @@ from lkbench.backends.highway_roads import (
     compile_segments,
     track_from_road,
 )
-from lkbench.dynamics import VehicleModel, VehicleState
-from lkbench.errors import InputError
-from lkbench.scenario import HighwayRoadTrack, Scenario, SegmentTrack, TrackSpec
+from lkbench.core.errors import InputError
+from lkbench.world.dynamics import VehicleModel, VehicleState
+from lkbench.world.spec import HighwayRoadTrack, Scenario, SegmentTrack, TrackSpec
 
 
 def build_road(track: TrackSpec) -> HighwayRoad:
@@ -63,7 +64,7 @@ class EgoVehicle(Vehicle):
         self.off_road = False
 
     @property
-    def lane_index(self):  # type: ignore[override]
+    def lane_index(self):
         track = self._road_track.track
         proj = track.project(self.position[0], self.position[1], self._hint)
         self._hint = proj.index
@@ -77,7 +78,7 @@ class EgoVehicle(Vehicle):
         """highway-env's constructors assign the lane; the ego derives it instead."""
 
     @property
-    def lane(self):  # type: ignore[override]
+    def lane(self):
         return self.road.network.get_lane(self.lane_index)
 
     @lane.setter
@@ -86,6 +87,9 @@ class EgoVehicle(Vehicle):
 
     def act(self, action: dict | str | None = None) -> None:
         """The backend sets ``controls``; highway-env's act() has nothing to add."""
+
+    impact: Any
+    """highway-env's collision response (a displacement), set by its Road."""
 
     def step(self, dt: float) -> None:
         st = self.state
@@ -108,10 +112,14 @@ class LappingIDMVehicle(IDMVehicle):
     lanes are measured, with the same distance; the choice is the same.
     """
 
+    lane_index: Any
+    """highway-env's (from, to, lane) of the lane the vehicle is on."""
+
     def on_state_update(self) -> None:
         graph = self.road.network.graph
         _from, _to, _ = self.lane_index
-        best, best_d = None, math.inf
+        best: tuple[Any, Any, int] = self.lane_index
+        best_d = math.inf
         for a, b in ((_from, _to), *((_to, nxt) for nxt in graph[_to])):
             for i, lane in enumerate(graph[a][b]):
                 d = lane.distance_with_heading(self.position, self.heading)
@@ -157,8 +165,14 @@ class HighwayBackend(BackendBase):
         vehicle.target_speed = speed
         return vehicle
 
+    def _running(self) -> tuple[Road, EgoVehicle]:
+        """The road and the ego between reset and close."""
+        if self.road is None or self.ego_vehicle is None:
+            raise RuntimeError("reset the backend before stepping or reading it")
+        return self.road, self.ego_vehicle
+
     def step(self, steer: float, accel: float, brake: float, off_road: bool = False) -> None:
-        road, ego = self.road, self.ego_vehicle
+        road, ego = self._running()
         ego.controls = (steer, accel, brake)
         ego.off_road = off_road
         for _ in range(self.substeps):
@@ -171,7 +185,7 @@ class HighwayBackend(BackendBase):
                 vehicle.crashed = False
 
     def ego(self) -> EgoReading:
-        return ego_reading(self.ego_vehicle.state)
+        return ego_reading(self._running()[1].state)
 
     def opponents(self) -> list[tuple[float, float]]:
         return [(float(v.position[0]), float(v.position[1])) for v in self._opponents]

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 from highway_env.road.lane import (
@@ -24,8 +25,7 @@ from highway_env.road.lane import (
 )
 from highway_env.road.road import RoadNetwork
 
-from lkbench.scenario import HighwayRoadTrack, Scenario
-from lkbench.segments import (
+from lkbench.world.segments import (
     Arc,
     Pose,
     Segment,
@@ -35,7 +35,8 @@ from lkbench.segments import (
     trace,
     turn_sign,
 )
-from lkbench.track import Track, track_from_edges
+from lkbench.world.spec import HighwayRoadTrack, Scenario
+from lkbench.world.track import Track, track_from_edges
 
 EdgeKey = tuple[str, str]
 
@@ -50,7 +51,7 @@ class HighwayRoad:
     lane_width: float
 
 
-def _from_racetrack_env(env_cls: type, **config: object) -> RoadNetwork:
+def _from_racetrack_env(env_cls: Any, **config: object) -> RoadNetwork:
     full = env_cls.default_config()
     full.update(config)
     shim = SimpleNamespace(config=full, np_random=np.random.default_rng(0))

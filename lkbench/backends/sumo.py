@@ -31,9 +31,9 @@ from traci.constants import VAR_ANGLE, VAR_POSITION
 
 from lkbench.backends.base import BackendBase, EgoReading, ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
-from lkbench.dynamics import VehicleState
-from lkbench.errors import require_display
-from lkbench.scenario import Scenario
+from lkbench.core.errors import require_display
+from lkbench.world.dynamics import VehicleState
+from lkbench.world.spec import Scenario
 
 EGO = "ego"
 EGO_TYPE = "lkbench_ego"
@@ -188,7 +188,7 @@ class SumoBackend(BackendBase):
                 "another SUMO env in this process took over libsumo (one SUMO simulation "
                 "per process): run SUMO envs in separate processes"
             )
-        state = self._state
+        state = self._running_state()
         for _ in range(self.substeps):
             self.model.step(state, steer, accel, brake, self.sim_dt, off_road)
             self._push_ego()
@@ -198,8 +198,14 @@ class SumoBackend(BackendBase):
         self._read_opponents()
         self._count_contact()
 
+    def _running_state(self) -> VehicleState:
+        """The ego's state between reset and close."""
+        if self._state is None:
+            raise RuntimeError("reset the backend before stepping or reading it")
+        return self._state
+
     def _push_ego(self) -> None:
-        st = self._state
+        st = self._running_state()
         fx = st.x + CAR_LENGTH / 2 * math.cos(st.yaw)
         fy = st.y + CAR_LENGTH / 2 * math.sin(st.yaw)
         angle = (90.0 - math.degrees(st.yaw)) % 360.0  # SUMO: degrees clockwise from north
@@ -221,7 +227,7 @@ class SumoBackend(BackendBase):
         self._opponents_xy = out
 
     def _count_contact(self) -> None:
-        st = self._state
+        st = self._running_state()
         reach = (CAR_LENGTH + CAR_WIDTH) ** 2
         touching = any(
             _rectangles_overlap(st.x, st.y, st.yaw, ox, oy, oh)
@@ -231,7 +237,7 @@ class SumoBackend(BackendBase):
         self.count_contact(touching)
 
     def ego(self) -> EgoReading:
-        return ego_reading(self._state)
+        return ego_reading(self._running_state())
 
     def opponents(self) -> list[tuple[float, float]]:
         return [(x, y) for x, y, _ in self._opponents_xy]

@@ -21,16 +21,9 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from lkbench.errors import InputError
-from lkbench.scenario import (
-    Problem,
-    Scenario,
-    ScenarioError,
-    SegmentTrack,
-    SumoTrack,
-    safe_parser,
-)
-from lkbench.segments import (
+from lkbench.core.errors import InputError, Problem, ScenarioError
+from lkbench.core.safexml import safe_parser
+from lkbench.world.segments import (
     Arc,
     Clothoid,
     Straight,
@@ -40,7 +33,8 @@ from lkbench.segments import (
     trace,
     turn_sign,
 )
-from lkbench.track import Track, offset_polyline, track_from_edges
+from lkbench.world.spec import Scenario, SegmentTrack, SumoTrack
+from lkbench.world.track import Track, offset_polyline, track_from_edges
 
 #: netconvert options: keep the author's coordinates, no U-turns, lanes spread around
 #: the edge shape (see the README's SUMO section).

@@ -3,7 +3,7 @@
 A cell's identity is the hash of its resolved configuration (algorithm, scenario file
 contents, scheme, seed, budget, reward, resolved hyperparameters, episode cap,
 learned laps, evaluation episodes) and of lkbench's version, sensor convention and the
-scheme's revision (lkbench.termination.Termination.revision):
+scheme's revision (lkbench.task.termination.Termination.revision):
 change any of them and it is another cell, whose results are never confused with the
 old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
 
@@ -15,6 +15,11 @@ old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
 ``error.json``     the last failure: exit code and traceback (kept for the user)
 ``record.json``    the finished cell's record, written last and atomically: a cell
                    is finished exactly when this file exists and parses
+
+A suite also has one **reference cell** per scenario and scripted driver
+(:class:`ReferenceCell`, ids ``ref-<driver>-<scenario>-<hash>``): the driver evaluated
+by the same protocol, no training; its record holds the evaluation only. Leaderboards
+read their reference rows from these records, so publishing never simulates.
 """
 
 from __future__ import annotations
@@ -23,24 +28,38 @@ import dataclasses
 import hashlib
 import itertools
 import json
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
 from typing import Any
 
-from lkbench import __version__
 from lkbench.bench.suites import Suite, estimate_cell_seconds
-from lkbench.records import read_json
+from lkbench.core.jsonio import read_json
+from lkbench.core.version import __version__
+from lkbench.run.rundir import CELL_EVAL, CELL_RUN, EvalDir, RunDir
 from lkbench.scenario import Scenario
 from lkbench.scenario import load as load_scenario
-from lkbench.scr import SENSOR_CONVENTION
-from lkbench.termination import termination as termination_scheme
+from lkbench.task.sensors import SENSOR_CONVENTION
+from lkbench.task.termination import termination as termination_scheme
 
 RECORD = "record.json"
 CELL = "cell.json"
 PROGRESS = "progress.json"
 ERROR = "error.json"
 LOG = "worker.log"
+#: The cell's training run and its evaluation (subdirectories of the cell's).
+RUN, EVAL = CELL_RUN, CELL_EVAL
+
+
+def run_dir(cell_dir: Path) -> RunDir:
+    """The training run of the cell in ``cell_dir``."""
+    return RunDir(cell_dir / RUN)
+
+
+def eval_dir(cell_dir: Path) -> EvalDir:
+    """The evaluation of the cell in ``cell_dir``."""
+    return EvalDir(cell_dir / EVAL)
 
 
 @dataclass(frozen=True)
@@ -98,7 +117,7 @@ def overrides_label(hp: dict[str, Any]) -> str:
 def expand(suite: Suite) -> list[Cell]:
     """The suite's grid, in a stable order (scenario, reward, algorithm, override set,
     scheme, seed)."""
-    from lkbench.rewards import DEFAULT_REWARD
+    from lkbench.task.rewards import DEFAULT_REWARD
 
     cells = []
     for scenario in suite.scenarios:
@@ -116,7 +135,7 @@ def _cells_of(
 ) -> list[Cell]:
     """The cells of one (scenario, reward, algorithm, override set): scheme x seed."""
     from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.registry import algorithm
+    from lkbench.agents.catalog import algorithm
 
     cells = []
     params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
@@ -148,6 +167,95 @@ def _cells_of(
             del identity["stop_when_learned"]
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
+
+
+#: The scripted drivers every suite records on each of its scenarios: the reference rows
+#: of its leaderboard (they never leave the road, so scheme ``none`` is theirs).
+REFERENCE_DRIVERS = ("centerline", "scr-simple")
+
+
+@dataclass(frozen=True)
+class ReferenceCell:
+    """A scripted reference driver on one scenario, evaluated by the one evaluation
+    protocol (no training): recorded like a cell, so that publishing never simulates."""
+
+    suite: str
+    driver: str
+    scenario: str
+    max_episode_steps: int
+    eval_episodes: int
+    identity: dict[str, Any] = field(default_factory=dict, compare=False)
+    termination: str = "none"
+    seed: int = 0
+    """The driver's seed (``make_policy``); evaluation episodes have their fixed seeds."""
+    steps: int = 0
+    """No training steps."""
+
+    @property
+    def algo(self) -> str:
+        return self.driver
+
+    @property
+    def scenario_name(self) -> str:
+        return Path(self.scenario).stem if self.scenario.endswith(".xml") else self.scenario
+
+    @property
+    def cell_id(self) -> str:
+        digest = hashlib.sha256(json.dumps(self.identity, sort_keys=True).encode()).hexdigest()[:12]
+        return f"ref-{self.driver}-{self.scenario_name}-{digest}"
+
+    @property
+    def label(self) -> str:
+        return f"{self.driver} (scripted) {self.scenario_name} reference"
+
+    def estimate_seconds(self) -> float:
+        return estimate_cell_seconds(self.driver, 0, self.eval_episodes, self.max_episode_steps)
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self) | {"cell_id": self.cell_id, "kind": "reference"}
+
+
+def reference_cells(suite: Suite) -> list[ReferenceCell]:
+    """The suite's reference cells: each scenario (in the suite's order) x each driver,
+    at the cap its training cells run with."""
+    return references_of(suite.name, suite.scenarios, suite.max_episode_steps, suite.eval_episodes)
+
+
+def references_of(
+    suite: str,
+    scenarios: Iterable[str],
+    max_episode_steps: int | None,
+    eval_episodes: int,
+    caps: dict[str, int] | None = None,
+) -> list[ReferenceCell]:
+    """Reference cells of ``scenarios``; ``caps`` (scenario name -> episode cap) gives
+    the cap of results whose cells ran with another than today's default."""
+    cells = []
+    for scenario in scenarios:
+        sc = load_scenario(scenario)
+        cap = (caps or {}).get(sc.name) or max_episode_steps or sc.episode.max_steps
+        sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
+        for driver in REFERENCE_DRIVERS:
+            identity = {
+                "reference": driver,
+                "scenario": sc.name,
+                "scenario_sha256": sha,
+                "max_episode_steps": cap,
+                "eval_episodes": eval_episodes,
+                "lkbench": __version__,
+                "sensor_convention": SENSOR_CONVENTION,
+            }
+            cells.append(ReferenceCell(suite, driver, scenario, cap, eval_episodes, identity))
+    return cells
+
+
+def is_reference(cell: dict[str, Any]) -> bool:
+    """Whether a cell.json (or a record's ``cell``) is a reference driver's."""
+    return cell.get("kind") == "reference"
+
+
+#: A cell of a suite's results directory: a training cell or a reference cell.
+AnyCell = Cell | ReferenceCell
 
 
 class Status(Enum):

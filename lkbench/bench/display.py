@@ -105,7 +105,7 @@ def summary_table(rows: list[dict[str, Any]], title: str) -> Table:
     return table
 
 
-def markdown_table(rows: list[dict[str, Any]]) -> str:
+def summary_markdown(rows: list[dict[str, Any]]) -> str:
     """The same table in Markdown (``--markdown``: what the README shows)."""
     lines = [
         "| scenario | algorithm | termination | reward | converged | median episodes | eval laps "

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Protocol
 
 from lkbench.bench.cells import LOG
-from lkbench.errors import InputError
+from lkbench.core.errors import InputError
 
 _PR_SET_PDEATHSIG = 1
 

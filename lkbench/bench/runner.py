@@ -17,7 +17,7 @@ import shutil
 import statistics
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,19 +26,22 @@ from typing import Any
 from lkbench.bench.cells import (
     CELL,
     ERROR,
+    EVAL,
     LOG,
     PROGRESS,
     RECORD,
+    RUN,
+    AnyCell,
     Cell,
+    ReferenceCell,
     Status,
-    overrides_label,
     read_record,
     status,
 )
 from lkbench.bench.executors import Executor
 from lkbench.bench.suites import Suite
-from lkbench.errors import InputError
-from lkbench.records import read_json, write_json
+from lkbench.core.errors import InputError
+from lkbench.core.jsonio import read_json, write_json
 
 #: A failing cell runs once more before it counts as failed.
 ATTEMPTS = 2
@@ -54,7 +57,7 @@ class SuiteLocked(InputError):
 class CellState:
     """The harness's view of one cell while the suite runs."""
 
-    cell: Cell
+    cell: AnyCell
     directory: Path
     attempts: int = 0
     started: float | None = None
@@ -124,15 +127,22 @@ def suite_lock(directory: Path) -> Iterator[None]:
         handle.close()
 
 
-def prepare(suite: Suite, cells: list[Cell], results: Path) -> list[CellState]:
-    """Write suite.json and each cell.json; the cells' states (finished or not)."""
+def prepare(
+    suite: Suite,
+    cells: list[Cell],
+    results: Path,
+    references: Sequence[ReferenceCell] = (),
+) -> list[CellState]:
+    """Write suite.json and each cell.json; the cells' states (finished or not), the
+    reference cells' after the training cells'."""
     directory = suite_directory(results, suite)
-    write_json(
-        directory / "suite.json",
-        {"suite": dataclasses.asdict(suite), "cells": [c.cell_id for c in cells]},
-    )
+    meta: dict[str, Any] = {"suite": dataclasses.asdict(suite), "cells": [c.cell_id for c in cells]}
+    if references:
+        meta["references"] = [c.cell_id for c in references]
+    write_json(directory / "suite.json", meta)
     states = []
-    for cell in cells:
+    every: list[AnyCell] = [*cells, *references]
+    for cell in every:
         cell_dir = directory / cell.cell_id
         cell_dir.mkdir(parents=True, exist_ok=True)
         if not (cell_dir / CELL).is_file():
@@ -173,7 +183,7 @@ def reuse_finished(states: list[CellState], results: Path) -> list[str]:
         source = finished_elsewhere(cs.directory, results)
         if source is None:
             continue
-        for part in ("run", "eval"):
+        for part in (RUN, EVAL):
             target = cs.directory / part
             if target.exists():
                 shutil.rmtree(target)
@@ -260,41 +270,3 @@ def progress_of(cs: CellState) -> dict[str, Any]:
         return read_json(cs.directory / PROGRESS)
     except (OSError, ValueError):
         return {}
-
-
-def finished_records(states: list[CellState]) -> list[dict[str, Any]]:
-    """The records of the finished cells among ``states``."""
-    return [read_record(cs.directory) for cs in states if status(cs.directory) is Status.FINISHED]
-
-
-def summary_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per (scenario, algorithm with its overrides, scheme, reward): seeds converged,
-    median episodes to converge (of the converged seeds), mean evaluation laps and
-    |trackPos|."""
-    groups: dict[tuple[str, str, str, str], list[dict[str, Any]]] = defaultdict(list)
-    for r in records:
-        s, cell = r["summary"], r["cell"]
-        algo = s["algo"] if not cell["hp"] else f"{s['algo']} [{overrides_label(cell['hp'])}]"
-        groups[(s["scenario"], algo, s["termination"], cell["reward"])].append(r)
-    rows = []
-    for (scenario, algo, termination, reward), group in sorted(groups.items()):
-        converged = [  # episodes up to and including the first that learned
-            r["summary"]["converged_episode"] + 1
-            for r in group
-            if r["summary"]["converged_episode"] is not None
-        ]
-        rows.append(
-            {
-                "scenario": scenario,
-                "algo": algo,
-                "termination": termination,
-                "reward": reward,
-                "converged": f"{len(converged)}/{len(group)}",
-                "median_episodes": statistics.median(converged) if converged else None,
-                "eval_laps": statistics.fmean(r["eval"]["mean"]["laps"] for r in group),
-                "mean_abs_track_pos": statistics.fmean(
-                    r["eval"]["mean"]["mean_abs_track_pos"] for r in group
-                ),
-            }
-        )
-    return rows

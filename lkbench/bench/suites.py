@@ -1,7 +1,8 @@
 """Benchmark suites: YAML files naming the grid of cells and how each is trained.
 
 A suite is data, like the hyperparameter files: ``lkbench/suites/<name>.yml`` for the
-bundled ones, any path for a user's. Keys (every other key is an error naming the
+bundled ones (the suites a user runs), ``experiments/<name>.yml`` of a clone for the
+tuning suites, any path for a user's. Keys (every other key is an error naming the
 file and line):
 
 ``description``      one line for ``lkbench suites``
@@ -32,6 +33,7 @@ each algorithm's override sets).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -39,6 +41,7 @@ from typing import Any
 
 import yaml
 
+from lkbench.core.paths import bundled_names, resolve_input
 from lkbench.scenario import Problem, ProblemsError, ScenarioError, resolve
 
 #: Rough training throughput (env steps per second, one process, this 2-core machine)
@@ -101,29 +104,30 @@ def suites_dir() -> Path:
     return Path(str(resources.files("lkbench.suites")))
 
 
-def bundled_suites() -> list[str]:
-    return sorted(p.stem for p in suites_dir().glob("*.yml"))
+def experiments_dirs() -> list[Path]:
+    """Where the tuning suites live: ``experiments/`` of the working directory, and of
+    the source tree of an editable install (the wheel ships only the reported suites)."""
+    candidates = [Path.cwd() / "experiments", Path(__file__).resolve().parents[2] / "experiments"]
+    found: list[Path] = []
+    for candidate in candidates:
+        if candidate.is_dir() and candidate.resolve() not in {f.resolve() for f in found}:
+            found.append(candidate)
+    return found
+
+
+def _search_path(include_experiments: bool = True) -> list[Path]:
+    return [suites_dir(), *(experiments_dirs() if include_experiments else [])]
+
+
+def bundled_suites(include_experiments: bool = False) -> list[str]:
+    """The suites ``lkbench bench --suite NAME`` finds: the bundled ones, and with
+    ``include_experiments`` the tuning suites of ``experiments/``."""
+    return bundled_names(_search_path(include_experiments), ".yml")
 
 
 def suite_path(name_or_path: str | Path) -> Path:
-    """A bundled suite's name, or a suite file, -> its path (SuiteError if neither)."""
-    path = Path(name_or_path)
-    if path.suffix in (".yml", ".yaml") or path.exists():
-        if not path.is_file():
-            raise SuiteError([Problem(str(path), 0, "no such suite file")])
-        return path
-    bundled = suites_dir() / f"{name_or_path}.yml"
-    if bundled.is_file():
-        return bundled
-    raise SuiteError(
-        [
-            Problem(
-                str(name_or_path),
-                0,
-                f"not a suite file nor a bundled suite ({', '.join(bundled_suites())})",
-            )
-        ]
-    )
+    """A bundled (or experiments/) suite's name, or a suite file, -> its path."""
+    return resolve_input(name_or_path, _search_path(), (".yml", ".yaml"), "suite", SuiteError)
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
@@ -200,11 +204,14 @@ def _is_positive_int(value: Any) -> bool:
 
 def _check_values(values: dict[str, Any], base: Path, report) -> None:
     """Check every value's type and name; ``report(key, message)`` for each problem."""
-    from lkbench.agents.registry import ALGORITHMS
-    from lkbench.rewards import REWARDS
-    from lkbench.termination import TERMINATIONS
+    from lkbench.agents.catalog import ALGORITHMS
+    from lkbench.task.rewards import REWARDS
+    from lkbench.task.termination import TERMINATIONS
 
-    names = {"algorithms": ALGORITHMS, "terminations": TERMINATIONS}
+    names: dict[str, Mapping[str, object]] = {
+        "algorithms": ALGORITHMS,
+        "terminations": TERMINATIONS,
+    }
     for key in _LIST_KEYS:
         items = values[key]
         if not isinstance(items, list) or not items:
@@ -274,7 +281,7 @@ def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
     """What is wrong with a suite's overrides for ``algo`` (unknown key, bad type or
     range), checked as ``--hp`` is; None when they resolve."""
     from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.registry import algorithm
+    from lkbench.agents.catalog import algorithm
 
     try:
         load_hyperparameters(algo, "default", overrides, algorithm(algo).params)

@@ -1,6 +1,7 @@
 """One cell in its own process: ``python -m lkbench.bench.worker CELL_DIR``.
 
-A crash of libsumo or torch takes down this process only. The cell starts from
+A crash of libsumo or torch takes down this process only. A reference cell (a
+scripted driver) is evaluated without training. The cell starts from
 scratch every time (whatever an interrupted attempt left in ``run/`` and ``eval/`` is
 deleted first), trains, evaluates with the one evaluation protocol, and writes
 ``record.json`` last, atomically. Exit code 0 means the record is there.
@@ -15,27 +16,62 @@ from pathlib import Path
 from typing import Any
 
 from lkbench.agents import one_torch_thread
-from lkbench.bench.cells import CELL, PROGRESS, RECORD
-from lkbench.records import read_json, write_json
+from lkbench.bench.cells import CELL, EVAL, PROGRESS, RECORD, RUN, eval_dir, is_reference, run_dir
+from lkbench.core.jsonio import read_json, write_json
 
 #: Seconds between progress reports while an episode is running.
 PROGRESS_INTERVAL_S = 1.0
 
 
 def run_cell(cell_dir: Path) -> dict[str, Any]:
-    """Train and evaluate the cell described by ``cell_dir/cell.json``; return its record."""
+    """Train and evaluate the cell described by ``cell_dir/cell.json`` (a reference
+    cell: evaluate its scripted driver); return its record."""
     one_torch_thread()  # before torch loads (train imports it)
-    from lkbench.evaluation import evaluate
-    from lkbench.runinfo import run_info
-    from lkbench.train import Convergence, TrainConfig, load_run, train
-
     cell = read_json(cell_dir / CELL)
-    for partial in ("run", "eval", RECORD, PROGRESS):
+    for partial in (RUN, EVAL, RECORD, PROGRESS):
         target = cell_dir / partial
         if target.is_dir():
             shutil.rmtree(target)
         else:
             target.unlink(missing_ok=True)
+    record = run_reference(cell) if is_reference(cell) else run_training(cell, cell_dir)
+    write_json(cell_dir / RECORD, record)
+    (cell_dir / PROGRESS).unlink(missing_ok=True)
+    return record
+
+
+def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
+    """A reference cell's record: its scripted driver through the one evaluation."""
+    from lkbench.agents.scripted import make_policy, scripted_policy
+    from lkbench.run.evaluation import evaluate
+    from lkbench.run.provenance import run_info
+    from lkbench.task.env import LaneKeepingEnv
+
+    start = time.perf_counter()
+    env = LaneKeepingEnv(
+        cell["scenario"],
+        termination=cell["termination"],
+        max_steps=cell["max_episode_steps"],
+        beams_deg=scripted_policy(cell["driver"]).beams_deg,
+    )
+    policy = make_policy(cell["driver"], env.track, env.scenario.vehicle, cell["seed"])
+    result = evaluate(env, policy, episodes=cell["eval_episodes"])
+    env.close()
+    return {
+        "cell_id": cell["cell_id"],
+        "cell": cell,
+        "eval": {"mean": result["mean"], "per_episode": result["per_episode"]},
+        "wall_time_s": round(time.perf_counter() - start, 2),
+        "run": run_info(),
+    }
+
+
+def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
+    """A training cell's record: train, then the one evaluation of the trained policy."""
+    from lkbench.run.evaluation import evaluate
+    from lkbench.run.provenance import run_info
+    from lkbench.run.train import Convergence, TrainConfig, load_run, train
+
     start = time.perf_counter()
     last_report = [0.0]
 
@@ -56,7 +92,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
     config = TrainConfig(
         algo=cell["algo"],
         scenario=cell["scenario"],
-        out=cell_dir / "run",
+        out=run_dir(cell_dir).path,
         termination=cell["termination"],
         seed=cell["seed"],
         steps=cell["steps"],
@@ -67,10 +103,10 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
         stop_when_learned=cell.get("stop_when_learned", False),  # absent in older cells
     )
     summary = train(config, on_step=report)
-    _cfg, agent, env = load_run(cell_dir / "run")
-    result = evaluate(env, agent, episodes=cell["eval_episodes"], out=cell_dir / "eval")
+    _cfg, agent, env = load_run(run_dir(cell_dir).path)
+    result = evaluate(env, agent, episodes=cell["eval_episodes"], out=eval_dir(cell_dir).path)
     env.close()
-    record = {
+    return {
         "cell_id": cell["cell_id"],
         "cell": cell,
         "summary": summary,
@@ -78,9 +114,6 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
         "wall_time_s": round(time.perf_counter() - start, 2),
         "run": run_info(),
     }
-    write_json(cell_dir / RECORD, record)
-    (cell_dir / PROGRESS).unlink(missing_ok=True)
-    return record
 
 
 def main() -> None:

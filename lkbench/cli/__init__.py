@@ -1,0 +1,61 @@
+"""The ``lkbench`` command line: one thin module per command group, each parsing its
+arguments, calling the library and printing; no module here loops over cells, files
+or episodes (``tests/test_architecture.py`` checks it).
+
+Input errors (a bad scenario file, an unknown name) print one line per problem on
+stderr and exit with code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from lkbench.cli import bench, report, run, scenario, scr
+from lkbench.cli.common import console
+
+app = typer.Typer(
+    name="lkbench",
+    help="lkbench: a lane-keeping benchmark for deep RL on highway-env and SUMO "
+    "tracks, seen through TORCS's SCR sensors.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        from lkbench.core.version import __version__
+        from lkbench.task.sensors import SENSOR_CONVENTION
+
+        console.print(f"lkbench {__version__} (sensor convention {SENSOR_CONVENTION})")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """lkbench: a lane-keeping benchmark for deep RL on highway-env and SUMO tracks, seen
+    through TORCS's SCR sensors."""
+
+
+scenario.register(app)
+run.register(app)
+scr.register(app)
+bench.register(app)
+report.register(app)
+
+
+def main() -> None:
+    """Console entry point."""
+    app(prog_name="lkbench")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,79 @@
+"""What every command shares: the app, the consoles, option types, the one rule for
+turning a user's mistake into a line on stderr and exit code 2, and progress bars."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from lkbench.core.errors import InputError, ProblemsError
+from lkbench.task.termination import TERMINATIONS
+
+console = Console()
+errors = Console(stderr=True)
+
+INPUT_ERROR = 2
+#: Where a user's own runs go by default: apart from the project's published records
+#: (results/, leaderboards/), so that they never mix.
+RUNS_RESULTS = "runs/results"
+RUNS_LEADERBOARDS = "runs/leaderboards"
+
+TerminationOption = Annotated[
+    str, typer.Option(help=f"Termination scheme: {', '.join(TERMINATIONS)}.")
+]
+NoisyOption = Annotated[bool, typer.Option(help="SCR sensor noise (track 10%, opponents 2%).")]
+ScenarioArg = Annotated[
+    str,
+    typer.Argument(help="A bundled scenario's name (see `lkbench scenarios`) or a scenario file."),
+]
+ResultsOption = Annotated[str, typer.Option(help="Results directory of lkbench bench.")]
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn the user's mistakes (InputError) into one line each on stderr, exit code 2;
+    anything else is lkbench's own failure and keeps its traceback (exit 1)."""
+    try:
+        yield
+    except ProblemsError as err:
+        print_problems(err.problems)
+        raise typer.Exit(INPUT_ERROR) from None
+    except InputError as err:
+        fail(f"error: {err}")
+
+
+def print_problems(problems) -> None:
+    for problem in problems:
+        print(problem, file=sys.stderr)
+
+
+def fail(message: str, code: int = INPUT_ERROR) -> None:
+    """Print one line on stderr and exit with ``code``."""
+    print(message, file=sys.stderr)
+    raise typer.Exit(code) from None
+
+
+def duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    minutes = seconds / 60
+    return f"{minutes:.0f} min" if minutes < 90 else f"{minutes / 60:.1f} h"
+
+
+def progress(fields: str = "laps {task.fields[laps]}") -> Progress:
+    """A progress bar on stderr; ``fields`` shows the task's extra fields."""
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn(fields),
+        TimeElapsedColumn(),
+        console=errors,
+        transient=True,
+    )

@@ -1,0 +1,94 @@
+"""``lkbench scenarios`` and ``lkbench scenario validate|show|render``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from lkbench.cli.common import INPUT_ERROR, ScenarioArg, console, print_problems, user_errors
+
+
+def list_scenarios() -> None:
+    """List the bundled scenarios: name, backend, lap length, lanes, opponents."""
+    from lkbench.core.version import ENV_VERSION
+    from lkbench.scenario.summary import BUNDLED_COLUMNS, bundled_rows
+
+    table = Table(
+        title="bundled scenarios", caption=f"gymnasium id: lkbench/<CamelCaseName>-v{ENV_VERSION}"
+    )
+    for col in BUNDLED_COLUMNS[:2]:
+        table.add_column(col, no_wrap=True)
+    for col in BUNDLED_COLUMNS[2:]:
+        table.add_column(col, justify="right")
+    with user_errors():
+        rows = bundled_rows()
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
+
+
+def scenario_validate(
+    files: Annotated[list[str], typer.Argument(help="Scenario files (or bundled names).")],
+) -> None:
+    """Check scenario files against the schema and for meaning; list every problem.
+
+    Exit code 0 when every file is valid, 2 otherwise; each problem is one line
+    FILE:LINE: message on stderr.
+    """
+    from lkbench.scenario.summary import validate_files
+
+    results = validate_files(files)
+    for result in results:
+        if result.scenario is None:
+            print_problems(result.problems)
+        else:
+            sc = result.scenario
+            console.print(f"{sc.source}: valid ({sc.name}, backend {sc.backend})", soft_wrap=True)
+    if any(result.scenario is None for result in results):
+        raise typer.Exit(INPUT_ERROR)
+
+
+def scenario_show(scenario: ScenarioArg) -> None:
+    """Print a scenario's summary: length, curvature, curves, lanes, opponents, episode."""
+    from lkbench.scenario import load
+    from lkbench.scenario.summary import describe
+
+    with user_errors():
+        sc = load(scenario)
+        rows = describe(sc)
+    table = Table(title=f"{sc.name} ({sc.source})", show_header=False)
+    table.add_column("what")
+    table.add_column("value")
+    for what, value in rows:
+        table.add_row(what, value)
+    console.print(table)
+
+
+def scenario_render(
+    scenario: ScenarioArg,
+    out: Annotated[str, typer.Option("--out", "-o", help="PNG file to write.")] = "track.png",
+    seed: Annotated[int, typer.Option(help="Seed of the opponents' start positions.")] = 0,
+) -> None:
+    """Draw a top view of the track: lanes, start line and direction, straight/curve
+    labels of the axis, and the start positions of the ego and the opponents."""
+    from lkbench.core.paths import ensure_writable
+    from lkbench.scenario import load
+    from lkbench.scenario.render import render_scenario
+
+    with user_errors():
+        sc = load(scenario)
+        ensure_writable(Path(out))
+        path = render_scenario(sc, out, seed=seed)
+    console.print(f"wrote {path}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("scenarios")(list_scenarios)
+    group = typer.Typer(help="Scenario files: validate, summarise, render.", no_args_is_help=True)
+    group.command("validate")(scenario_validate)
+    group.command("show")(scenario_show)
+    group.command("render")(scenario_render)
+    app.add_typer(group, name="scenario")

@@ -1,0 +1,242 @@
+"""The paper's claims (shared/SCR.md), measured on a suite's runs, with computed verdicts.
+
+Every comparison is a difference of interquartile means with a 95% stratified
+bootstrap interval (strata: scenario x scheme x reward, or as each claim says), plus
+the probability of improvement where two methods are compared. The verdict rules
+are fixed here and in the README, never typed by hand:
+
+- a "better" claim is **supported** when the interval of the difference excludes 0
+  in the claimed direction, **contradicted** when it excludes 0 the other way, and
+  **inconclusive** otherwise, and whenever either side of a comparison has fewer than 5
+  runs (a bootstrap over 2 or 3 runs says little: the suites report 5 seeds);
+- "about the same" (DDAC vs tiled on straights) is **supported** when the whole
+  interval lies within +-25% of the tiled methods' IQM, **contradicted** when the
+  whole interval lies outside that band, **inconclusive** otherwise;
+- an ordering (the termination schemes) is **supported** when every adjacent pair is
+  supported, **contradicted** when any pair is contradicted;
+- "keeps the lane" is **supported** when the evaluation's off-track share has its
+  interval below 5% and its laps above 1 (a car that stands still keeps no lane),
+  **contradicted** when the off-track interval lies above 5% or the laps below 1.
+
+Smoothness is compared over runs that drive: cells whose evaluation completed at
+least one lap (a car standing still never moves its wheel).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections import defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from lkbench.report.leaderboard import Run
+from lkbench.report.stats import difference_ci, probability_of_improvement, stratified_bootstrap_ci
+
+SUPPORTED, CONTRADICTED, INCONCLUSIVE = "supported", "contradicted", "inconclusive"
+TILED = ("qlearn", "dqn", "dqn-noreplay")
+SCHEME_ORDER = ("none", "stuck", "out-of-track", "out-of-track+stuck")
+EQUIVALENCE_MARGIN = 0.25
+OFF_TRACK_LIMIT = 0.05
+MIN_RUNS = 5
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    claim: str
+    statement: str
+    measured: str
+    verdict: str
+
+
+Stratum = Callable[[Run], tuple]
+
+
+def _by_stratum(runs: list[Run], value: Callable[[Run], float | None], stratum: Stratum):
+    groups: dict[tuple, list[float]] = defaultdict(list)
+    for run in runs:
+        v = value(run)
+        if v is not None:
+            groups[stratum(run)].append(v)
+    return groups
+
+
+def _paired_strata(x: list[Run], y: list[Run], value, stratum: Stratum):
+    """Per-stratum values of both sides, on the strata both sides have."""
+    gx, gy = _by_stratum(x, value, stratum), _by_stratum(y, value, stratum)
+    common = sorted(set(gx) & set(gy))
+    return [gx[k] for k in common], [gy[k] for k in common]
+
+
+def _task(run: Run) -> tuple:
+    return (run.scenario, run.termination, run.reward)
+
+
+def _better(x_tasks, y_tasks, higher_is_claimed: bool) -> tuple[str, str]:
+    """Verdict and text for "x - y is positive" (or negative when not higher)."""
+    if sum(map(len, x_tasks)) < MIN_RUNS or sum(map(len, y_tasks)) < MIN_RUNS:
+        return INCONCLUSIVE, "too few runs"
+    point, low, high = difference_ci(x_tasks, y_tasks)
+    poi = probability_of_improvement(x_tasks, y_tasks)
+    text = f"difference {point:+.3g} [95% CI {low:+.3g}, {high:+.3g}], P(x > y) = {poi:.2f}"
+    if (low > 0) if higher_is_claimed else (high < 0):
+        return SUPPORTED, text
+    if (high < 0) if higher_is_claimed else (low > 0):
+        return CONTRADICTED, text
+    return INCONCLUSIVE, text
+
+
+def _drives(run: Run) -> bool:
+    return (run.evaluation["laps"] or 0) >= 1
+
+
+def _compare(
+    runs: list[Run],
+    x_algos: tuple[str, ...],
+    y_algos: tuple[str, ...],
+    value: Callable[[Run], float | None],
+    drives_only: bool = False,
+):
+    """Per-task values of the x and the y algorithms, on the tasks both have."""
+
+    def pick(algos: tuple[str, ...]) -> list[Run]:
+        return [r for r in runs if r.algo in algos and (_drives(r) or not drives_only)]
+
+    return _paired_strata(pick(x_algos), pick(y_algos), value, _task)
+
+
+@dataclass(frozen=True)
+class BetterClaim:
+    """A claim that the x algorithms beat the y algorithms on a measure: x - y > 0."""
+
+    claim: str
+    statement: str
+    measure: str
+    x_algos: tuple[str, ...]
+    y_algos: tuple[str, ...]
+    value: Callable[[Run], float | None]
+    drives_only: bool = False
+
+    def evaluate(self, runs: list[Run]) -> ClaimResult:
+        x, y = _compare(runs, self.x_algos, self.y_algos, self.value, self.drives_only)
+        verdict, text = _better(x, y, higher_is_claimed=True)
+        return ClaimResult(self.claim, self.statement, f"{self.measure}: {text}", verdict)
+
+
+BETTER_CLAIMS = (
+    BetterClaim(
+        "a1",
+        "DDAC steers more smoothly than the tiled methods on curves",
+        "steer rate on curves (1/s), tiled - DDAC",
+        TILED,
+        ("ddac",),
+        lambda r: r.evaluation["steer_rate_curve"],
+        drives_only=True,
+    ),
+    BetterClaim(
+        "b1",
+        "DQN without replay converges in fewer episodes than with replay",
+        "episodes to converge (censored at budget), DQN - DQN without replay",
+        ("dqn",),
+        ("dqn-noreplay",),
+        lambda r: float(r.episodes),
+    ),
+    BetterClaim(
+        "b2",
+        "DQN without replay performs better than with replay",
+        "evaluation laps, DQN without replay - DQN",
+        ("dqn-noreplay",),
+        ("dqn",),
+        lambda r: r.evaluation["laps"],
+    ),
+)
+
+
+def same_on_straights(runs: list[Run]) -> ClaimResult:
+    x, y = _compare(runs, TILED, ("ddac",), lambda r: r.evaluation["steer_rate_straight"], True)
+    statement = "DDAC steers about as smoothly as the tiled methods on straights"
+    if sum(map(len, x)) < MIN_RUNS or sum(map(len, y)) < MIN_RUNS:
+        return ClaimResult("a2", statement, "too few runs that drive", INCONCLUSIVE)
+    point, low, high = difference_ci(x, y)
+    margin = EQUIVALENCE_MARGIN * abs(stratified_bootstrap_ci(x)[0])
+    if -margin <= low and high <= margin:
+        verdict = SUPPORTED
+    elif low > margin or high < -margin:
+        verdict = CONTRADICTED
+    else:
+        verdict = INCONCLUSIVE
+    return ClaimResult(
+        "a2",
+        statement,
+        f"steer rate on straights (1/s), tiled - DDAC: {point:+.3g} [95% CI {low:+.3g}, "
+        f"{high:+.3g}], equivalence band +-{margin:.3g}",
+        verdict,
+    )
+
+
+def scheme_order(runs: list[Run], algo: str) -> ClaimResult:
+    mine = [r for r in runs if r.algo == algo]
+    verdicts, texts = [], []
+    for earlier, later in itertools.pairwise(SCHEME_ORDER):
+        x, y = _paired_strata(
+            [r for r in mine if r.termination == later],
+            [r for r in mine if r.termination == earlier],
+            lambda r: float(r.episodes),
+            lambda r: (r.scenario, r.reward),
+        )
+        verdict, text = _better(x, y, higher_is_claimed=True)
+        verdicts.append(verdict)
+        texts.append(f"{earlier} < {later}: {verdict} ({text})")
+    if CONTRADICTED in verdicts:
+        overall = CONTRADICTED
+    elif all(v == SUPPORTED for v in verdicts):
+        overall = SUPPORTED
+    else:
+        overall = INCONCLUSIVE
+    return ClaimResult(
+        f"c ({algo})",
+        f"{algo}: episodes to converge order none < stuck < out-of-track < out-of-track+stuck",
+        "; ".join(texts),
+        overall,
+    )
+
+
+def keeps_the_lane(runs: list[Run], algo: str) -> ClaimResult:
+    mine = [r for r in runs if r.algo == algo]
+    claim, statement = f"d ({algo})", f"{algo} keeps the lane (evaluation)"
+    off = list(_by_stratum(mine, lambda r: r.evaluation["off_track_share"], _task).values())
+    laps = list(_by_stratum(mine, lambda r: r.evaluation["laps"], _task).values())
+    if sum(map(len, off)) < MIN_RUNS:
+        return ClaimResult(claim, statement, "too few runs", INCONCLUSIVE)
+    o, olow, ohigh = stratified_bootstrap_ci(off)
+    n, nlow, nhigh = stratified_bootstrap_ci(laps)
+    if ohigh < OFF_TRACK_LIMIT and nlow >= 1.0:
+        verdict = SUPPORTED
+    elif olow > OFF_TRACK_LIMIT or nhigh < 1.0:
+        verdict = CONTRADICTED
+    else:
+        verdict = INCONCLUSIVE
+    return ClaimResult(
+        claim,
+        statement,
+        f"off-track share {o:.1%} [95% CI {olow:.1%}, {ohigh:.1%}], laps {n:.1f} "
+        f"[{nlow:.1f}, {nhigh:.1f}]",
+        verdict,
+    )
+
+
+def evaluate_claims(runs: list[Run]) -> list[ClaimResult]:
+    """Every claim of the paper that the suite's runs can speak to."""
+    algos = sorted({r.algo for r in runs})
+    paper_algos = [a for a in (*TILED, "ddac") if a in algos]
+    results = [claim.evaluate(runs) for claim in BETTER_CLAIMS]
+    results.insert(1, same_on_straights(runs))
+    results += [scheme_order(runs, a) for a in paper_algos]
+    results += [keeps_the_lane(runs, a) for a in paper_algos]
+    return results
+
+
+def markdown_claims(results: list[ClaimResult]) -> str:
+    lines = ["| claim | statement | measured | verdict |", "|---|---|---|---|"]
+    for c in results:
+        lines.append(f"| {c.claim} | {c.statement} | {c.measured} | **{c.verdict}** |")
+    return "\n".join(lines)

@@ -1,0 +1,192 @@
+"""The one episode loop and the one evaluation protocol of lkbench.
+
+Every number in lkbench comes from :func:`run_episode`: ``lkbench drive``, the test
+helpers and :func:`evaluate` (fixed evaluation seeds, deterministic actions), which
+every leaderboard number comes from.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lkbench.agents.scripted import Policy
+from lkbench.core.errors import InputError
+from lkbench.core.jsonio import write_json
+from lkbench.run.rundir import EvalDir
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.metrics import EpisodeMetrics
+from lkbench.task.render import write_video
+from lkbench.task.sensors import SCRState
+
+#: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
+EVAL_SEED_BASE = 1_000_000
+
+TRAJECTORY_FIELDS = (
+    "step",
+    "x",
+    "y",
+    "s",
+    "trackPos",
+    "steer",
+    "accel",
+    "brake",
+    "speedX",
+    "on_curve",
+)
+
+
+@dataclass
+class EpisodeRecord:
+    """One episode: its metrics, and (when asked for) its trajectory rows."""
+
+    summary: dict
+    max_abs_track_pos: float
+    trajectory: list[tuple] = field(default_factory=list)
+    observations: list[np.ndarray] = field(default_factory=list)
+
+
+StepHook = Callable[[int, SCRState], None]
+
+
+def run_episode(
+    env: LaneKeepingEnv,
+    policy: Policy,
+    seed: int,
+    max_steps: int | None = None,
+    record: bool = False,
+    on_step: StepHook | None = None,
+    frames: list[np.ndarray] | None = None,
+) -> EpisodeRecord:
+    """Run one episode of ``policy`` from ``env.reset(seed=seed)``.
+
+    ``record`` keeps the trajectory and observations; ``on_step(step, state)`` is
+    called after every step (progress bars); ``frames`` receives ``env.render()`` after
+    the reset and every step (an env made with ``render_mode="rgb_array"``: videos).
+    """
+    obs, info = env.reset(seed=seed)
+    if frames is not None:
+        frames.append(_frame(env))
+    metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+    limit = max_steps or env.max_steps
+    worst = 0.0
+    rec = EpisodeRecord({}, 0.0)
+    if record:
+        rec.observations.append(obs)
+    for step in range(1, limit + 1):
+        action = policy.act(obs, info["scr"])
+        obs, reward, terminated, truncated, info = env.step(action)
+        state = info["scr"]
+        metrics.update(state, float(action[0]), reward, info["termination"])
+        worst = max(worst, abs(state.trackPos))
+        if record:
+            rec.observations.append(obs)
+            rec.trajectory.append(
+                (
+                    step,
+                    state.x,
+                    state.y,
+                    state.distFromStart,
+                    state.trackPos,
+                    float(action[0]),
+                    float(action[1]),
+                    float(action[2]),
+                    state.speedX,
+                    int(state.on_curve),
+                )
+            )
+        if on_step is not None:
+            on_step(step, state)
+        if frames is not None:
+            frames.append(_frame(env))
+        if terminated or truncated:
+            break
+    rec.summary = metrics.summary()
+    rec.max_abs_track_pos = worst
+    return rec
+
+
+def evaluate(
+    env: LaneKeepingEnv,
+    policy: Policy,
+    episodes: int = 3,
+    out: Path | None = None,
+    on_step: StepHook | None = None,
+    video_dir: Path | None = None,
+) -> dict:
+    """Evaluate a policy on fixed seeds with deterministic actions; the leaderboard's
+    only source of numbers. Writes ``eval.json`` and ``trajectory.csv`` (episode 0)
+    into ``out`` when given, and a video of each episode (``episode-<k>.mp4``) into
+    ``video_dir`` (the env must render ``rgb_array``).
+    """
+    _check_observations(env, policy)
+    if video_dir is not None and env.render_mode != "rgb_array":
+        raise InputError("videos need an env made with render_mode='rgb_array'")
+    records = []
+    for k in range(episodes):
+        frames: list[np.ndarray] | None = [] if video_dir is not None else None
+        seed = EVAL_SEED_BASE + k
+        records.append(
+            run_episode(env, policy, seed, record=k == 0, on_step=on_step, frames=frames)
+        )
+        if frames is not None:
+            fps = env.metadata["render_fps"]
+            write_video(frames, Path(str(video_dir)) / f"episode-{k}.mp4", fps)
+    learned = env.scenario.episode.learned_laps
+    rows = []
+    for rec in records:
+        s = dict(rec.summary)
+        km = max(s["distance_m"], 1e-9) / 1000.0
+        s["collisions_per_km"] = s["collisions"] / km if s["distance_m"] > 0 else math.nan
+        s["learned"] = s["laps"] >= learned
+        rows.append(s)
+    result = {
+        "scenario": env.scenario.name,
+        "termination": env.termination.name,
+        "features": env.features.name,
+        "episodes": episodes,
+        "seeds": [EVAL_SEED_BASE + k for k in range(episodes)],
+        "learned_laps": learned,
+        "per_episode": rows,
+        "mean": _means(rows),
+    }
+    if out is not None:
+        files = EvalDir(Path(out))
+        files.path.mkdir(parents=True, exist_ok=True)
+        write_json(files.result, result)
+        with files.trajectory.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(TRAJECTORY_FIELDS)
+            writer.writerows(records[0].trajectory)
+    return result
+
+
+def _frame(env: LaneKeepingEnv) -> np.ndarray:
+    frame = env.render()
+    if frame is None:
+        raise InputError("frames need an env made with render_mode='rgb_array'")
+    return frame
+
+
+def _check_observations(env: LaneKeepingEnv, policy: Policy) -> None:
+    """Refuse a trained agent on an env whose observation has other entries (another
+    feature set): it would read every entry as the one it learned in its place."""
+    trained_on = getattr(policy, "feature_names", None)
+    if trained_on is not None and tuple(trained_on) != env.feature_names:
+        raise InputError(
+            f"the agent observes {len(trained_on)} entries ({', '.join(trained_on[:4])}, ...), "
+            f"this env's feature set {env.features.name!r} {len(env.feature_names)} "
+            f"({', '.join(env.feature_names[:4])}, ...): evaluate it with its own feature set"
+        )
+
+
+def _means(rows: list[dict]) -> dict:
+    keys = [k for k, v in rows[0].items() if isinstance(v, int | float) and not isinstance(v, bool)]
+    means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
+    means["learned_share"] = float(np.mean([r["learned"] for r in rows]))
+    return means

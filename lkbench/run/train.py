@@ -1,0 +1,333 @@
+"""One training cell: (algorithm, scenario, termination, seed) -> a run directory.
+
+A run directory holds ``config.json`` (the resolved configuration, the command, the
+git commit, package versions, the machine), ``episodes.csv`` (one row per training
+episode, written as episodes end), the model, and ``summary.json`` (the convergence
+episode: the first training episode that completes the scenario's learned laps).
+``summary.json`` is written last: a directory without it is an unfinished run.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, cast
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench import scenario as scenario_io
+from lkbench.agents.base import load_hyperparameters
+from lkbench.agents.catalog import algorithm
+from lkbench.core.errors import InputError
+from lkbench.core.jsonio import read_json, write_json
+from lkbench.run.checkpoints import CHECKPOINT_EVERY_S, Checkpointer, latest
+from lkbench.run.provenance import run_info
+from lkbench.run.rundir import RunDir
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.metrics import EpisodeMetrics
+from lkbench.task.rewards import DEFAULT_REWARD
+from lkbench.task.sensors import SENSOR_CONVENTION
+
+EPISODE_FIELDS = (
+    "episode", "steps", "total_steps", "return", "laps", "distance_m", "cause",
+    "mean_abs_track_pos", "off_track_share", "collisions", "steer_rate_straight",
+    "steer_rate_curve", "wall_time_s",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that defines a training run (written to config.json)."""
+
+    algo: str
+    scenario: str
+    out: Path
+    termination: str = "none"
+    seed: int = 0
+    steps: int | None = None
+    """Training budget in env steps; None takes the hyperparameters' total_steps."""
+    hp: dict[str, Any] = field(default_factory=dict)
+    """Hyperparameter overrides (``--hp key=value``)."""
+    features: str | None = None
+    """Feature set; None takes the scenario's."""
+    reward: str = DEFAULT_REWARD
+    learned_laps: int | None = None
+    """Laps that count as learned; None takes the scenario's (quick runs use fewer)."""
+    max_episode_steps: int | None = None
+    """Episode step limit; None takes the scenario's."""
+    tensorboard: str | None = None
+    checkpoint_every_s: float = CHECKPOINT_EVERY_S
+    """Wall seconds between checkpoints (taken at episode ends; 0: every episode)."""
+    stop_when_learned: bool = False
+    """End training with the first episode of the learned laps instead of spending
+    the whole budget (the saved model is the policy of that moment)."""
+
+
+def make_env(
+    cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
+) -> LaneKeepingEnv:
+    """The env of a run configuration (optionally on another scenario, or rendering)."""
+    c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
+    sc = scenario_io.load(scenario or c["scenario"])
+    if c.get("learned_laps"):
+        sc = dataclasses.replace(
+            sc, episode=dataclasses.replace(sc.episode, learned_laps=c["learned_laps"])
+        )
+    return LaneKeepingEnv(
+        sc,
+        termination=c["termination"],
+        features=c.get("features"),
+        reward=c["reward"],
+        max_steps=c.get("max_episode_steps"),
+        render_mode=render_mode,
+    )
+
+
+class EpisodeLog(gym.Wrapper):
+    """Appends one row to episodes.csv at the end of every training episode."""
+
+    def __init__(
+        self,
+        env: LaneKeepingEnv,
+        path: Path,
+        on_episode: Callable[[dict[str, Any]], None] | None = None,
+        kept: list[dict[str, Any]] | None = None,
+        total_steps: int = 0,
+        wall_time_s: float = 0.0,
+    ) -> None:
+        """``kept``: the rows of a resumed run's finished episodes (rewritten first,
+        dropping any row after its checkpoint), at ``total_steps`` and ``wall_time_s``."""
+        super().__init__(env)
+        self._file = path.open("w", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=EPISODE_FIELDS)
+        self._writer.writeheader()
+        self._writer.writerows(kept or [])
+        self._file.flush()
+        self._on_episode = on_episode
+        self._episode = len(kept or [])
+        self._total_steps = total_steps
+        self._start = time.perf_counter() - wall_time_s
+        self.ended = False
+        """Whether the last step ended an episode (checkpoints are taken then)."""
+        self._metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+
+    @property
+    def episodes(self) -> int:
+        return self._episode
+
+    @property
+    def wall_time_s(self) -> float:
+        return time.perf_counter() - self._start
+
+    def reset(self, **kwargs: Any):
+        self._metrics = EpisodeMetrics(cast(Any, self.env.unwrapped).scenario.episode.policy_dt)
+        return self.env.reset(**kwargs)
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self._total_steps += 1
+        self._metrics.update(info["scr"], float(action[0]), float(reward), info["termination"])
+        self.ended = terminated or truncated
+        if self.ended:
+            row = {k: v for k, v in self._metrics.summary().items() if k in EPISODE_FIELDS}
+            row.update(
+                episode=self._episode,
+                total_steps=self._total_steps,
+                wall_time_s=round(time.perf_counter() - self._start, 3),
+            )
+            self._writer.writerow(row)
+            self._file.flush()
+            if self._on_episode is not None:
+                self._on_episode(row)
+            self._episode += 1
+        return obs, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        self._file.close()
+        super().close()
+
+
+@dataclass
+class Convergence:
+    """Watches episode rows for the first one that completes the learned laps."""
+
+    learned_laps: int
+    total_steps: int | None = None
+    """The training budget, for progress bars."""
+    episode: int | None = None
+    step: int | None = None
+    episodes: int = 0
+    best_laps: int = 0
+    last: dict[str, Any] = field(default_factory=dict)
+
+    def __call__(self, row: dict[str, Any]) -> None:
+        self.episodes += 1
+        self.best_laps = max(self.best_laps, int(row["laps"]))
+        self.last = row
+        if self.episode is None and row["laps"] >= self.learned_laps:
+            self.episode, self.step = int(row["episode"]), int(row["total_steps"])
+
+
+def train(
+    config: TrainConfig,
+    on_step: Callable[[int, Convergence], None] | None = None,
+    resume: bool = False,
+) -> dict[str, Any]:
+    """Train one cell into ``config.out``; return the summary (also summary.json).
+
+    ``resume`` continues a killed run of the same configuration (:func:`resume_config`)
+    from its last checkpoint, keeping the episodes finished before it."""
+    algo = algorithm(config.algo)
+    if config.tensorboard:
+        _require_tensorboard()
+    out = Path(config.out)
+    run = RunDir(out)
+    checkpoint, state = latest(out) if resume else (None, None)
+    env = make_env(config)
+    params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
+    total = config.steps or params.total_steps
+    params = dataclasses.replace(params, total_steps=total)  # the record says the budget used
+    out.mkdir(parents=True, exist_ok=True)
+    run.summary.unlink(missing_ok=True)
+    if state is None:
+        resolved = dataclasses.asdict(config) | {
+            "out": str(out),
+            "steps": total,
+            "scenario_file": env.scenario.source,
+            "features": env.features.name,
+            "learned_laps": env.scenario.episode.learned_laps,
+            "max_episode_steps": env.max_steps,
+            "hyperparameters": dataclasses.asdict(params),
+            "sensor_convention": SENSOR_CONVENTION,
+        }
+        write_json(run.config, resolved | {"run": run_info()})
+        kept: list[dict[str, Any]] = []
+    else:
+        recorded = read_json(run.config)
+        resumed = {"at_step": state.step, "episodes_kept": state.episodes, "run": run_info()}
+        recorded["resumed"] = [*recorded.get("resumed", []), resumed]
+        write_json(run.config, recorded)
+        kept = _episode_rows(run.episodes)[: state.episodes]
+
+    convergence = Convergence(env.scenario.episode.learned_laps, total)
+    for row in kept:
+        convergence(row)
+    start_step = state.step if state else 0
+    logged = EpisodeLog(
+        env, run.episodes, convergence, kept, start_step, state.wall_time_s if state else 0
+    )
+    if checkpoint is None:
+        agent = algo.make(logged, params, config.seed, config.tensorboard)
+    else:
+        agent = algo.load(checkpoint, logged, params)
+        agent.restore_checkpoint(checkpoint)
+        assert state is not None  # a checkpoint comes with its state
+        env.np_random.bit_generator.state = state.env_rng
+    checkpoints = Checkpointer(out, agent, env, config.checkpoint_every_s)
+    start = time.perf_counter()
+    trained = [start_step]
+
+    def callback(step: int) -> bool:
+        trained[0] = step
+        if on_step is not None:
+            on_step(step, convergence)
+        checkpoints.after_step(step, logged)
+        return not (config.stop_when_learned and convergence.episode is not None)
+
+    try:
+        agent.learn(total, callback, start_step)
+    finally:
+        logged.close()
+    elapsed = time.perf_counter() - start
+    model = agent.save(out)
+    checkpoints.remove()
+    summary = {
+        "algo": config.algo,
+        "scenario": env.scenario.name,
+        "termination": config.termination,
+        "seed": config.seed,
+        "steps": total,
+        "steps_trained": trained[0],
+        "episodes": convergence.episodes,
+        "learned_laps": convergence.learned_laps,
+        "converged_episode": convergence.episode,
+        "converged_step": convergence.step,
+        "best_laps": convergence.best_laps,
+        "wall_time_s": round(logged.wall_time_s, 2),
+        "steps_per_s": round((trained[0] - start_step) / elapsed, 1),
+        "model": model.name,
+    }
+    write_json(run.summary, summary)
+    return summary
+
+
+def resume_config(run_dir: Path) -> TrainConfig:
+    """The configuration a run directory was started with (for ``train --resume``)."""
+    run = RunDir(run_dir)
+    if run.finished:
+        raise InputError(f"{run_dir}: the run has finished (summary.json); nothing to resume")
+    if not run.config.is_file():
+        raise InputError(f"{run_dir}: not a run directory (no config.json) to resume")
+    recorded = read_json(run.config)
+    names = {f.name for f in dataclasses.fields(TrainConfig)}
+    return TrainConfig(**{k: v for k, v in recorded.items() if k in names} | {"out": run_dir})
+
+
+_INT_FIELDS = ("episode", "steps", "total_steps", "laps")
+_TEXT_FIELDS = ("cause",)
+
+
+def _episode_rows(path: Path) -> list[dict[str, Any]]:
+    """The rows of an episodes.csv, with their numbers as numbers."""
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [
+        {
+            k: v if k in _TEXT_FIELDS else int(v) if k in _INT_FIELDS else float(v)
+            for k, v in row.items()
+        }
+        for row in rows
+    ]
+
+
+def _require_tensorboard() -> None:
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        raise InputError(
+            "--tensorboard needs the tensorboard package: pip install 'lkbench[tensorboard]'"
+        ) from None
+
+
+def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
+    """Refuse a run trained with other sensor directions: its policy would be driven
+    with mirrored rangefinders and opponent sectors."""
+    recorded = cfg.get("sensor_convention", 1)  # runs before the field were convention 1
+    if recorded != SENSOR_CONVENTION:
+        raise InputError(
+            f"{run_dir}: trained with sensor convention {recorded} (rangefinders and "
+            f"opponent sectors counter-clockwise, mirrored against SCR); this lkbench reads "
+            f"them clockwise as SCR (convention {SENSOR_CONVENTION}): retrain the run"
+        )
+
+
+def load_run(
+    run_dir: Path, scenario: str | None = None, render_mode: str | None = None
+) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
+    """A finished run's config, its trained agent, and the env it drives: the run's own
+    scenario, or ``scenario`` (with the run's feature set); the caller closes the env."""
+    cfg = read_json(RunDir(run_dir).config)
+    check_sensor_convention(cfg, run_dir)
+    algo = algorithm(cfg["algo"])
+    params = algo.params(**cfg["hyperparameters"])
+    env = make_env(cfg, scenario, render_mode)
+    try:
+        return cfg, algo.load(run_dir, env, params), env
+    except BaseException:
+        env.close()
+        raise

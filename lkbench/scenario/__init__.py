@@ -1,0 +1,98 @@
+"""Scenario files: XML <-> validated, frozen :class:`Scenario`.
+
+A scenario file is parsed defensively (no DTD, no entities, no network, bounded size),
+validated against ``scenarios/schema/scenario.xsd`` (:mod:`.xml`), then checked for
+meaning (:mod:`.checks`: the track closes, curves are wide enough for the road, the
+step limit allows the learned laps...). Every problem becomes one line
+``FILE:LINE: message``; all the problems of a file are reported together in one
+:class:`ScenarioError`.
+
+The dataclasses (:mod:`lkbench.world.spec`, re-exported here) are also the Python
+API: build a Scenario in code and ``save`` it; ``parse(to_xml(s)) == s``.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from lkbench.core.errors import Problem, ProblemsError, ScenarioError
+from lkbench.core.paths import bundled_names as _names_in
+from lkbench.core.paths import resolve_input
+from lkbench.scenario.checks import check_meaning
+from lkbench.scenario.xml import MAX_FILE_BYTES, read_document, save, to_xml
+from lkbench.world.spec import (
+    DEFAULT_BEAMS_DEG,
+    EgoStart,
+    EpisodeSpec,
+    HighwayRoadTrack,
+    OpponentSpec,
+    Scenario,
+    SegmentTrack,
+    SensorSpec,
+    SumoTrack,
+    TrackSpec,
+)
+
+__all__ = [
+    "DEFAULT_BEAMS_DEG",
+    "EgoStart",
+    "EpisodeSpec",
+    "HighwayRoadTrack",
+    "OpponentSpec",
+    "Problem",
+    "ProblemsError",
+    "Scenario",
+    "ScenarioError",
+    "SegmentTrack",
+    "SensorSpec",
+    "SumoTrack",
+    "TrackSpec",
+    "bundled_dir",
+    "bundled_names",
+    "check_meaning",
+    "load",
+    "parse",
+    "resolve",
+    "save",
+    "to_xml",
+]
+
+
+def bundled_dir() -> Path:
+    """Directory of the scenarios shipped with lkbench."""
+    return Path(str(resources.files("lkbench.scenarios")))
+
+
+def bundled_names() -> list[str]:
+    return _names_in([bundled_dir()], ".xml")
+
+
+def resolve(name_or_path: str | Path) -> Path:
+    """A bundled scenario's name, or the path of a scenario file, -> its path."""
+    return resolve_input(name_or_path, [bundled_dir()], (".xml",), "scenario", ScenarioError)
+
+
+def load(name_or_path: str | Path) -> Scenario:
+    """Read, validate and check a scenario; raise ScenarioError listing every problem."""
+    path = resolve(name_or_path)
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ScenarioError(
+            [Problem(str(path), 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")]
+        )
+    return parse(path.read_bytes(), str(path))
+
+
+def parse(data: bytes, file: str = "<string>", check: bool = True) -> Scenario:
+    """A Scenario from the bytes of a scenario file named ``file`` (for messages).
+
+    ``check=False`` skips the checks of meaning (closing, radii, step limit...), for
+    tools that handle work-in-progress tracks; XSD validation always runs.
+    """
+    scenario, lines = read_document(data, file)
+    if check:
+        problems = check_meaning(scenario, lines)
+        if problems:
+            raise ScenarioError(problems)
+    return scenario

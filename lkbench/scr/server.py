@@ -1,0 +1,293 @@
+"""An SCR championship server over UDP: TORCS-era clients drive an lkbench scenario.
+
+One car per server, as one SCR server port serves one car; several servers on
+consecutive ports run independent races. The protocol (see :mod:`lkbench.task.sensors.protocol`):
+a client identifies (``SCR(init ...)``, answered ``***identified***``), then gets a
+state and answers an action every step; ``meta 1`` ends the episode. An episode also
+ends when the termination scheme or the step limit ends it, or when the client has
+said nothing for ``timeout_s`` (it vanished). After an episode the server sends
+``***restart***`` (the client identifies again, as after TORCS restarts a race), or
+``***shutdown***`` after the last of ``episodes``.
+
+Timing. TORCS ticks every 20 ms of simulated time and a client acts every tick;
+lkbench's env step is the scenario's policy period (200 ms on the bundled scenarios,
+5 Hz: one lkbench step stands for 10 TORCS ticks; a scenario with policyFrequency 50
+steps exactly as TORCS). By default the server is in lockstep: it steps when an action
+arrives, as fast as the client goes. ``realtime`` reproduces SCR's timing instead: a
+step every policy period of wall time, with the client's last action repeated when
+the next one is late, as the SCR server does.
+
+Hostile input. The server binds to 127.0.0.1 unless told otherwise. A malformed,
+truncated, oversized, non-ASCII or out-of-range message costs one log line (an
+out-of-range value is clipped, anything else is ignored and the current state sent
+again, so that a lockstep client is not left waiting); a datagram from another
+address while a client is racing is refused with a log line and no answer.
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lkbench.core.errors import InputError
+from lkbench.scr.protocol import (
+    CLIENT_ID,
+    IDENTIFIED,
+    RESTART,
+    SHUTDOWN,
+    Action,
+    ProtocolError,
+    decode,
+    format_state,
+    parse_action,
+    parse_init,
+)
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.sensors import SCRState
+from lkbench.world.spec import DEFAULT_BEAMS_DEG
+
+log = logging.getLogger("lkbench.task.sensors.server")
+#: How often a waiting server looks at its stop flag (seconds).
+_POLL_S = 0.5
+#: The receive buffer: the largest UDP datagram, so that nothing is cut unseen.
+_RECEIVE_BYTES = 65536
+
+Address = tuple[str, int]
+
+
+@dataclass(frozen=True)
+class ServerConfig:
+    """What ``lkbench scr-server`` is asked to serve."""
+
+    scenario: str | Path
+    host: str = "127.0.0.1"
+    port: int = 3001
+    termination: str = "none"
+    max_steps: int | None = None
+    """Steps per episode (default: the scenario's)."""
+    episodes: int = 0
+    """Episodes before ``***shutdown***``; 0 serves until stopped."""
+    noisy: bool = False
+    realtime: bool = False
+    timeout_s: float = 10.0
+    """Silence (seconds) after which a racing client counts as gone."""
+    seed: int = 0
+    """Episode k is reset with seed + k: the same client sees the same races."""
+    client_id: str = CLIENT_ID
+
+
+@dataclass(frozen=True)
+class EpisodeEnd:
+    """How one episode ended: ``meta`` (the client restarted), ``timeout`` (the client
+    vanished), or the env's cause (a termination scheme's, or ``time-limit``)."""
+
+    episode: int
+    cause: str
+    steps: int
+
+
+class SCRServer:
+    """Serve one scenario to one client at a time; :meth:`serve` runs the races."""
+
+    def __init__(self, config: ServerConfig) -> None:
+        """Build the env (a bad scenario or scheme fails here, before any client comes,
+        and the first reset's cost is paid up front), then bind; InputError if either
+        fails."""
+        self.config = config
+        self._env: LaneKeepingEnv | None = None
+        # One reset now: the first one loads the ray-casting kernel and starts the
+        # simulator (about a second), which a client waiting for its first state after
+        # ***identified*** would take for a lost server.
+        warm = self._env_for(DEFAULT_BEAMS_DEG)
+        warm.reset(seed=config.seed)
+        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            self._socket.bind((config.host, config.port))
+        except OSError as err:
+            self._socket.close()
+            warm.close()
+            raise InputError(
+                f"cannot listen on udp://{config.host}:{config.port}: {err.strerror or err}"
+            ) from None
+        self._client: Address | None = None
+        self.stopped = False
+        self.ends: list[EpisodeEnd] = []
+
+    @property
+    def address(self) -> Address:
+        """Where the server listens (the real port when asked for port 0)."""
+        return self._socket.getsockname()
+
+    def serve(self) -> list[EpisodeEnd]:
+        """Run episodes until ``config.episodes`` are done or :attr:`stopped` is set."""
+        while not self.stopped:
+            identified = self._await_identification()
+            if identified is None:
+                break
+            self._client, beams = identified
+            end = self._race(beams, episode=len(self.ends))
+            self.ends.append(end)
+            last = self.stopped or 0 < self.config.episodes <= len(self.ends)
+            log.info("episode %d ended: %s after %d steps", end.episode, end.cause, end.steps)
+            if end.cause != "timeout":
+                self._send(SHUTDOWN if last else RESTART)
+            self._client = None
+            if last:
+                break
+        return self.ends
+
+    def close(self) -> None:
+        """Tell a racing client the race is over; release the socket and the simulator."""
+        if self._client is not None:
+            self._send(SHUTDOWN)
+            self._client = None
+        self._socket.close()
+        if self._env is not None:
+            self._env.close()
+            self._env = None
+
+    # --- receiving ------------------------------------------------------------------
+
+    def _receive(self, timeout_s: float) -> tuple[bytes, Address] | None:
+        self._socket.settimeout(max(1e-4, timeout_s))
+        try:
+            return self._socket.recvfrom(_RECEIVE_BYTES)
+        except TimeoutError:
+            return None
+        except OSError as err:  # e.g. an ICMP error for an earlier datagram
+            log.warning("receive failed: %s", err)
+            return None
+
+    def _await_identification(self) -> tuple[Address, tuple[float, ...]] | None:
+        while not self.stopped:
+            received = self._receive(_POLL_S)
+            if received is None:
+                continue
+            datagram, sender = received
+            try:
+                beams = parse_init(decode(datagram), self.config.client_id)
+            except ProtocolError as err:
+                log.warning("%s:%d: refused identification: %s", *sender, err)
+                continue
+            if beams is None:
+                log.warning(
+                    "%s:%d: ignored a message before identification (expected %s(init ...))",
+                    *sender,
+                    self.config.client_id,
+                )
+                continue
+            log.info("%s:%d identified", *sender)
+            self._socket.sendto(IDENTIFIED, sender)
+            return sender, beams
+        return None
+
+    # --- racing ---------------------------------------------------------------------
+
+    def _race(self, beams: tuple[float, ...], episode: int) -> EpisodeEnd:
+        """One episode with the identified client."""
+        env = self._env_for(beams)
+        _obs, info = env.reset(seed=self.config.seed + episode)
+        state: SCRState = info["scr"]
+        self._send(format_state(state))
+        period = env.scenario.episode.policy_dt
+        last_action = Action()
+        steps = 0
+        heard = time.monotonic()
+        tick = heard + period
+        while not self.stopped:
+            now = time.monotonic()
+            if self.config.realtime and now >= tick:  # SCR: a late client's action repeats
+                tick += period
+                ended, state = self._step(env, last_action)
+                steps += 1
+                if ended:
+                    return EpisodeEnd(episode, ended, steps)
+                continue
+            if now - heard >= self.config.timeout_s:
+                log.warning("client silent for %.1f s: episode ended", self.config.timeout_s)
+                return EpisodeEnd(episode, "timeout", steps)
+            wait = heard + self.config.timeout_s - now
+            if self.config.realtime:
+                wait = min(wait, tick - now)
+            received = self._receive(wait)
+            if received is None:
+                continue
+            datagram, sender = received
+            if sender != self._client:
+                racing = self._client or ("nobody", 0)
+                log.warning("%s:%d: refused: %s:%d is racing", *sender, *racing)
+                continue
+            heard = time.monotonic()
+            action = self._action_of(datagram, state)
+            if action is None:
+                continue
+            if action.meta:
+                return EpisodeEnd(episode, "meta", steps)
+            if self.config.realtime:
+                last_action = action
+                continue
+            ended, state = self._step(env, action)
+            steps += 1
+            if ended:
+                return EpisodeEnd(episode, ended, steps)
+        return EpisodeEnd(episode, "stopped", steps)
+
+    def _action_of(self, datagram: bytes, state: SCRState) -> Action | None:
+        """The client's action, or None after logging why not (the state is sent again:
+        a lockstep client waits for one; an identification is answered again: its
+        ``***identified***`` may have been lost)."""
+        try:
+            text = decode(datagram)
+            if parse_init(text, self.config.client_id) is not None:
+                self._send(IDENTIFIED)
+                self._send(format_state(state))
+                return None
+            action = parse_action(text)
+        except ProtocolError as err:
+            log.warning("ignored a message: %s", err)
+            if not self.config.realtime:
+                self._send(format_state(state))
+            return None
+        if action.clipped:
+            log.warning("clipped %s into their ranges", ", ".join(action.clipped))
+        return action
+
+    def _step(self, env: LaneKeepingEnv, action: Action) -> tuple[str | None, SCRState]:
+        """Step the env; the episode's end cause (None while it goes on) and the state,
+        which is sent to the client unless the episode ended."""
+        controls = np.array([action.steer, action.accel, action.brake], dtype=np.float32)
+        _obs, _reward, terminated, truncated, info = env.step(controls)
+        state = info["scr"]
+        if terminated or truncated:
+            return info["termination"], state
+        self._send(format_state(state))
+        return None, state
+
+    def _send(self, message: bytes) -> None:
+        if self._client is None:
+            return
+        try:
+            self._socket.sendto(message, self._client)
+        except OSError as err:
+            log.warning("send to %s:%d failed: %s", *self._client, err)
+
+    def _env_for(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
+        """The env, built once; a client's own beam angles only change its adapter, so
+        that the first state follows the identification at once (a SUMO start costs
+        about a second, and the manual's clients wait one)."""
+        if self._env is None:
+            self._env = LaneKeepingEnv(
+                self.config.scenario,
+                termination=self.config.termination,
+                max_steps=self.config.max_steps,
+                noisy=self.config.noisy,
+                beams_deg=beams,
+            )
+        elif self._env.adapter.beams_deg != beams:
+            self._env.set_beams(beams)
+        return self._env

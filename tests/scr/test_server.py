@@ -1,0 +1,392 @@
+"""The SCR server over real UDP on loopback, driven by clients written from the manual."""
+
+from __future__ import annotations
+
+import logging
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from lkbench.agents.scripted import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
+from lkbench.scr.client import SCRClient, drive
+from lkbench.scr.protocol import (
+    IDENTIFIED,
+    MAX_MESSAGE_BYTES,
+    RESTART,
+    SHUTDOWN,
+    STATE_FIELDS,
+    ProtocolError,
+    decode,
+    format_action,
+    format_state,
+    parse_action,
+    parse_fields,
+    parse_init,
+)
+from lkbench.scr.server import SCRServer, ServerConfig
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.sensors import SCRState
+from lkbench.testing import invoke
+from lkbench.world.spec import DEFAULT_BEAMS_DEG
+
+# --- the messages ----------------------------------------------------------------------
+
+
+def _a_state() -> SCRState:
+    env = LaneKeepingEnv("racetrack")
+    _obs, info = env.reset(seed=0)
+    env.close()
+    return info["scr"]
+
+
+def test_the_state_string_has_scr_s_fields_in_scr_s_order_with_lkbench_s_values():
+    state = _a_state()
+    text = format_state(state).decode()
+    assert re.findall(r"\((\w+)", text) == list(STATE_FIELDS)
+    fields = parse_fields(text)
+    assert len(fields["track"]) == 19 and len(fields["opponents"]) == 36
+    assert len(fields["wheelSpinVel"]) == 4 and len(fields["focus"]) == 5
+    np.testing.assert_allclose(fields["track"], state.track, rtol=1e-5)
+    np.testing.assert_allclose(fields["opponents"], state.opponents, rtol=1e-5)
+    assert fields["trackPos"] == pytest.approx((state.trackPos,), rel=1e-5)
+    assert fields["angle"] == pytest.approx((state.angle,), rel=1e-5, abs=1e-9)
+    assert fields["fuel"] == (94.0,) and fields["racePos"] == (1.0,)
+    assert fields["focus"] == (-1.0,) * 5
+
+
+def test_actions_are_parsed_in_any_order_missing_fields_zero_out_of_range_clipped():
+    action = parse_action("(steer -0.25)(accel 0.5)")
+    assert (action.steer, action.accel, action.brake, action.meta) == (-0.25, 0.5, 0.0, False)
+    action = parse_action(format_action(2.0, 0.3, -1.0).decode())
+    assert (action.steer, action.accel, action.brake) == (1.0, 0.3, 0.0)
+    assert set(action.clipped) == {"steer", "brake"}
+    assert parse_action("(meta 1)").meta
+    # Ignored fields take any values: snakeoil sends five focus angles.
+    snakeoil = "(accel 0.200)(brake 0)(clutch 0)(gear 1)(steer 0)(focus -90 -45 0 45 90)(meta 0)"
+    assert parse_action(snakeoil).accel == 0.2
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "",
+        "(steer)",
+        "(steer 0.1 0.2)",
+        "(steer abc)",
+        "(steer nan)",
+        "(steer inf)",
+        "(wings 3)",
+        "(steer 0.1",
+        "steer 0.1",
+        "(steer 0.1)junk",
+    ],
+)
+def test_malformed_actions_are_protocol_errors(text):
+    with pytest.raises(ProtocolError):
+        parse_action(text)
+
+
+def test_identification_defaults_and_checks_the_19_angles():
+    assert parse_init("SCR") == DEFAULT_BEAMS_DEG
+    assert parse_init("SCR(init)") == DEFAULT_BEAMS_DEG
+    angles = tuple(float(a) for a in range(-45, 50, 5))
+    assert parse_init("SCR(init " + " ".join(map(str, angles)) + ")") == angles
+    assert parse_init("(steer 0)") is None
+    assert parse_init("championship2011(init 0)") is None  # another id
+    with pytest.raises(ProtocolError, match="19 rangefinders"):
+        parse_init("SCR(init 0 10 20)")
+    with pytest.raises(ProtocolError, match="outside"):
+        parse_init("SCR(init " + " ".join(["500"] * 19) + ")")
+
+
+def test_oversized_and_non_ascii_datagrams_are_protocol_errors():
+    with pytest.raises(ProtocolError, match="oversized"):
+        decode(b"(" * (MAX_MESSAGE_BYTES + 1))
+    with pytest.raises(ProtocolError, match="ASCII"):
+        decode(b"(steer \xff\xfe)")
+    assert decode(b"(steer 0)\0") == "(steer 0)"  # C clients' terminating NUL
+
+
+# --- a server in this process ----------------------------------------------------------
+
+
+class Running:
+    """An SCRServer serving in a thread; ``stop`` ends it."""
+
+    def __init__(self, **config) -> None:
+        self.server = SCRServer(ServerConfig(port=0, **config))
+        self.port = self.server.address[1]
+        self.thread = threading.Thread(target=self.server.serve, daemon=True)
+        self.thread.start()
+
+    def stop(self) -> None:
+        self.server.stopped = True
+        self.thread.join(timeout=10)
+        self.server.close()
+
+
+@pytest.fixture
+def serving(request) -> Iterator[Running]:
+    config = {"scenario": "racetrack", "max_steps": 100_000, **getattr(request, "param", {})}
+    running = Running(**config)
+    yield running
+    running.stop()
+
+
+def _raw_client(port: int) -> socket.socket:
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.settimeout(2.0)
+    sock.connect(("127.0.0.1", port))
+    return sock
+
+
+def _identify(sock: socket.socket, attempts: int = 10) -> SCRState:
+    """Identify as the manual's clients do: the message again until it is answered."""
+    for _ in range(attempts):
+        sock.send(b"SCR(init)")
+        try:
+            reply = sock.recv(65536)
+        except TimeoutError:
+            continue
+        assert reply == IDENTIFIED, reply[:40]
+        return _state(sock.recv(65536))
+    raise AssertionError("not identified")
+
+
+def _state(datagram: bytes) -> SCRState:
+    from lkbench.scr.client import state_of
+
+    return state_of(parse_fields(datagram.decode()))
+
+
+@pytest.mark.slow
+def test_a_client_s_own_beam_angles_read_as_an_env_built_with_them(serving):
+    sock = _raw_client(serving.port)
+    angles = " ".join(f"{a:g}" for a in SIMPLE_DRIVER_BEAMS_DEG)
+    sock.send(f"SCR(init {angles})".encode())
+    assert sock.recv(65536) == IDENTIFIED
+    served = _state(sock.recv(65536))
+    env = LaneKeepingEnv("racetrack", beams_deg=SIMPLE_DRIVER_BEAMS_DEG)
+    _obs, info = env.reset(seed=0)  # the server's first episode: seed 0
+    env.close()
+    np.testing.assert_allclose(served.track, info["scr"].track, rtol=1e-5)
+    assert not np.allclose(served.track, _a_state().track)  # not the default angles
+
+
+@pytest.mark.slow
+def test_a_client_that_sends_garbage_before_identifying_is_still_served(serving, caplog):
+    sock = _raw_client(serving.port)
+    garbage = [b"\xff\xfe\x00", b"x" * 65_000, b"(steer 0)", b"SCR(init 1 2 3)", b"hello"]
+    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+        for datagram in garbage:
+            sock.send(datagram)
+        state = _identify(sock)
+    assert state.distRaced == 0.0
+    assert len(caplog.records) == len(garbage)  # one line each
+    assert all("\n" not in r.getMessage() for r in caplog.records)
+
+
+@pytest.mark.slow
+def test_bad_messages_in_a_race_get_the_state_again_and_the_race_goes_on(serving, caplog):
+    sock = _raw_client(serving.port)
+    first = _identify(sock)
+    bad = [b"(steer", b"(steer nan)", b"(wings 1)", b"\x80\x81", b"y" * 65_000, b"(accel 1 2)"]
+    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+        for datagram in bad:
+            sock.send(datagram)
+            again = _state(sock.recv(65536))
+            assert again == first  # the same step: nothing moved
+        sock.send(b"(accel 7)(steer 0)")  # out of range: clipped, and a step
+        moved = _state(sock.recv(65536))
+    assert len(caplog.records) == len(bad) + 1
+    assert "clipped accel" in caplog.records[-1].getMessage()
+    assert moved.speedX > first.speedX
+
+
+@pytest.mark.slow
+def test_a_second_address_is_refused_while_a_client_races(serving, caplog):
+    sock = _raw_client(serving.port)
+    _identify(sock)
+    intruder = _raw_client(serving.port)
+    intruder.settimeout(0.5)
+    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+        intruder.send(b"SCR(init)")
+        intruder.send(format_action(0.0, 1.0, 0.0))
+        with pytest.raises(TimeoutError):
+            intruder.recv(65536)
+    assert sum("refused" in r.getMessage() for r in caplog.records) == 2
+    sock.send(format_action(0.0, 1.0, 0.0))  # the racing client is still served
+    assert _state(sock.recv(65536)).speedX > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"timeout_s": 0.5}], indirect=True)
+def test_a_vanished_client_ends_its_episode_and_the_next_client_is_served(serving):
+    gone = _raw_client(serving.port)
+    _identify(gone)
+    gone.close()  # vanishes mid-race
+    sock = _raw_client(serving.port)
+    state = _identify(sock)  # accepted once the timeout has ended the episode
+    assert state.distRaced == 0.0
+    assert serving.server.ends[0].cause == "timeout"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"realtime": True}], indirect=True)
+def test_realtime_repeats_a_late_client_s_last_action(serving):
+    sock = _raw_client(serving.port)
+    first = _identify(sock)
+    sock.send(format_action(0.0, 1.0, 0.0))
+    speeds = [_state(sock.recv(65536)).speedX for _ in range(5)]  # no answers from here
+    assert speeds[-1] > max(first.speedX, speeds[0])  # full throttle, again and again
+
+
+_WRONG_VALUES = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.text(alphabet="0123456789.-+eE", max_size=8),
+    st.text(max_size=8).filter(lambda t: "(" not in t and ")" not in t),
+)
+_WRONG_MESSAGES = st.lists(
+    st.tuples(
+        st.sampled_from(["steer", "accel", "brake", "gear", "clutch", "focus", "wings", "x"]),
+        st.lists(_WRONG_VALUES, max_size=3),
+    ),
+    max_size=8,
+).map(lambda fields: "".join(f"({n} {' '.join(vs)})" for n, vs in fields).encode("utf-8"))
+
+
+@pytest.mark.slow
+@settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture],
+)
+@given(datagram=st.one_of(st.binary(max_size=3000), _WRONG_MESSAGES))
+def test_random_datagrams_never_break_the_server(serving, datagram):
+    sock = getattr(serving, "sock", None)
+    if sock is None:
+        serving.sock = sock = _raw_client(serving.port)
+        _identify(sock)
+    sock.send(datagram)
+    reply = sock.recv(65536)  # every datagram is answered: a state, or a new race
+    if reply == IDENTIFIED:  # random bytes that happen to identify
+        reply = sock.recv(65536)
+    if reply in (RESTART, SHUTDOWN):
+        _identify(sock)
+    else:
+        _state(reply)
+    assert serving.thread.is_alive()
+
+
+# --- lkbench scr-server, the command ---------------------------------------------------
+
+
+@pytest.fixture
+def start_server() -> Iterator[Callable[..., tuple[subprocess.Popen, int]]]:
+    """Start ``lkbench scr-server ARGS --port 0``; (process, port). A server the test
+    left running (it failed half-way) is killed afterwards, not left waiting."""
+    started: list[subprocess.Popen] = []
+
+    def start(*args: str) -> tuple[subprocess.Popen, int]:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "lkbench", "scr-server", *args, "--port", "0"],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        started.append(server)
+        line = server.stderr.readline()
+        match = re.search(r"udp://127\.0\.0\.1:(\d+)", line)
+        assert match, line
+        return server, int(match.group(1))
+
+    yield start
+    for server in started:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
+
+
+@pytest.mark.slow
+def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp(start_server):
+    length = LaneKeepingEnv("racetrack").track.length
+    server, port = start_server("racetrack", "--episodes", "2", "--max-steps", "450")
+    driver = SimpleDriver()  # identifies with its own beam angles, as in the manual's kit
+    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
+        episodes = drive(client, lambda state: driver.act(None, state), restart_after=400)
+    _out, err = server.communicate(timeout=30)
+    assert server.returncode == 0, err
+    first, second = episodes
+    assert first.steps == 400 and first.end == "restart"  # meta 1 after 400 steps
+    assert first.distance_raced > length  # a lap and more...
+    assert first.max_abs_track_pos < 1.0  # ...without leaving the road
+    assert second.steps == 450 and second.end == "shutdown"  # --max-steps, last episode
+    assert "episode 0 ended: meta after 400 steps" in err
+    assert "episode 1 ended: time-limit after 450 steps" in err
+
+
+@pytest.mark.slow
+def test_a_sumo_scenario_is_served_too(start_server):
+    server, port = start_server("sumo-oval", "--episodes", "1", "--max-steps", "50")
+    driver = SimpleDriver()
+    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
+        (episode,) = drive(client, lambda state: driver.act(None, state))
+    server.communicate(timeout=30)
+    assert server.returncode == 0
+    assert episode.steps == 50 and episode.distance_raced > 0 and episode.end == "shutdown"
+
+
+@pytest.mark.slow
+def test_ctrl_c_shuts_the_racing_client_down_and_exits_130(start_server):
+    server, port = start_server("racetrack")
+    sock = _raw_client(port)
+    _identify(sock)
+    server.send_signal(signal.SIGINT)
+    assert sock.recv(65536) == SHUTDOWN
+    server.communicate(timeout=30)
+    assert server.returncode == 130
+
+
+def test_bad_arguments_are_one_line_and_exit_2():
+    result = invoke("scr-server", "no-such-track", "--port", "0")
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    taken = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    taken.bind(("127.0.0.1", 0))
+    result = invoke("scr-server", "racetrack", "--port", str(taken.getsockname()[1]))
+    taken.close()
+    assert result.returncode == 2
+    assert "cannot listen on udp://127.0.0.1:" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+@pytest.mark.slow
+def test_a_torcs_era_client_with_its_own_parser_drives_unchanged(start_server):
+    """docs/torcs_era_client.py shares no code with lkbench (snakeoil's parsing and
+    action string, five focus angles): a wire format bug that lkbench's own client and
+    server share cannot hide from it."""
+    length = LaneKeepingEnv("racetrack").track.length
+    server, port = start_server("racetrack", "--episodes", "2", "--max-steps", "450")
+    script = Path(__file__).resolve().parents[2] / "docs" / "torcs_era_client.py"
+    client = subprocess.run(
+        [sys.executable, str(script), "--port", str(port), "--restart-after", "400"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    server.communicate(timeout=30)
+    assert client.returncode == 0 and server.returncode == 0, client.stderr
+    episodes = re.findall(
+        r"episode (\d): (\d+) steps, (\d+) m, max \|trackPos\| ([\d.]+)", client.stdout
+    )
+    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "450")], client.stdout
+    assert float(episodes[0][2]) > length and float(episodes[0][3]) < 1.0
