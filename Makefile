@@ -1,7 +1,7 @@
 # Targets are the commands the README names; each one works on a fresh clone.
 PYTHON ?= python
 
-.PHONY: install test test-fast lint typecheck format bench drive leaderboards
+.PHONY: install test test-fast lint typecheck format speed drive leaderboards
 
 install:            ## install lkbench and its test tools (editable)
 	$(PYTHON) -m pip install -e ".[test,ray]"
@@ -23,7 +23,7 @@ format:             ## ruff: fix what can be fixed, format
 	ruff check --fix lkbench tests benchmarks tools
 	ruff format lkbench tests benchmarks tools
 
-bench:              ## env speed against highway-env, measured in one process
+speed:              ## env speed against highway-env, measured in one process (benchmarks/)
 	$(PYTHON) benchmarks/env_speed.py
 
 drive:              ## one episode of the reference driver on the default scenario

@@ -37,7 +37,7 @@ from lkbench.world.spec import Scenario, SegmentTrack, SumoTrack
 from lkbench.world.track import Track, offset_polyline, track_from_edges
 
 #: netconvert options: keep the author's coordinates, no U-turns, lanes spread around
-#: the edge shape (see the README's SUMO section).
+#: the edge shape (see docs/scenarios.md, Backends).
 NETCONVERT_OPTIONS = (
     "--offset.disable-normalization",
     "true",

@@ -106,7 +106,7 @@ def summary_table(rows: list[dict[str, Any]], title: str) -> Table:
 
 
 def summary_markdown(rows: list[dict[str, Any]]) -> str:
-    """The same table in Markdown (``--markdown``: what the README shows)."""
+    """The same table in Markdown (``--markdown``: the tables of the README and docs)."""
     lines = [
         "| scenario | algorithm | termination | reward | converged | median episodes | eval laps "
         "| mean \\|trackPos\\| |",

@@ -45,7 +45,7 @@ from lkbench.core.paths import bundled_names, resolve_input
 from lkbench.scenario import Problem, ProblemsError, ScenarioError, resolve
 
 #: Rough training throughput (env steps per second, one process, this 2-core machine)
-#: for estimates only; measured by the quick suite (see the README).
+#: for estimates only; measured by the quick suite (see docs/benchmark.md).
 STEPS_PER_SECOND = {
     "qlearn": 2500.0,
     "dqn": 420.0,

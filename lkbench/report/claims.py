@@ -3,7 +3,7 @@
 Every comparison is a difference of interquartile means with a 95% stratified
 bootstrap interval (strata: scenario x scheme x reward, or as each claim says), plus
 the probability of improvement where two methods are compared. The verdict rules
-are fixed here and in the README, never typed by hand:
+are fixed here and in docs/leaderboards.md, never typed by hand:
 
 - a "better" claim is **supported** when the interval of the difference excludes 0
   in the claimed direction, **contradicted** when it excludes 0 the other way, and

@@ -62,13 +62,14 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         "(censored), so the IQM is a lower bound. Episodes and steps to converge: IQM over "
         "seeds with a 95% stratified bootstrap interval. Evaluation: IQM over seeds of each "
         "cell's mean over its evaluation episodes (fixed seeds, deterministic actions). "
-        "Columns of the CSV: see `lkbench/leaderboard.py`.",
+        "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
         "## The paper's claims",
         "",
         markdown_claims(claims),
         "",
-        "Verdicts are computed by the rules in `lkbench/claims.py` (and the README).",
+        "Verdicts are computed by the rules in `lkbench/report/claims.py` (and "
+        "docs/leaderboards.md).",
         "",
         "## Figures",
         "",

@@ -23,7 +23,7 @@ PACKAGES = (
 
 def git_commit() -> str | None:
     """The commit of the lkbench checkout, with ``-dirty`` if it has changes."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]  # lkbench/run/provenance.py -> the checkout
     try:
         sha = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5

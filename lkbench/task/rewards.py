@@ -95,7 +95,7 @@ REWARDS: dict[str, Reward] = {
     )
 }
 #: Chosen by experiment on tuning seeds 0-4 (suites tune-reward, tune-agents,
-#: tune-noreplay-reward; see the README's "Choosing the reward").
+#: tune-noreplay-reward; see docs/results.md, "Choosing the reward").
 DEFAULT_REWARD = "penalised"
 
 
