@@ -6,7 +6,9 @@ Rows (steps per second of the policy, 15 Hz physics / 5 Hz policy):
     same vehicles, replaying the centerline driver's recorded actions (no SCR);
   - the lkbench env (SCR adapter, features, reward, termination) replaying the same
     actions, hence the same trajectories;
-and the SCR adapter alone, in microseconds per call.
+and the SCR adapter alone, in microseconds per call. Each lkbench row is measured with
+both vehicle models (``dynamic``, the -v4 default, and ``kinematic``, -v3), each
+replaying its own centerline driver's actions; the last lines give their ratio.
 
     python benchmarks/env_speed.py [--steps 3000] [--scenario racetrack]
 """
@@ -118,28 +120,36 @@ def main() -> None:
     shipped = highway_env_racetrack(min(args.steps, 600))
     rows = [("highway-env racetrack-v0 as shipped", shipped)]
     ratios = []
+    by_model: dict[tuple[str, str], float] = {}
     for name in (args.scenario, args.sumo_scenario):
-        env = LaneKeepingEnv(name, termination="none")
-        episodes = record_episodes(env, args.steps)
-        bare = replay(env, episodes, bare=True)
-        env_sps = replay(env, episodes, bare=False)
-        opponents = env.scenario.opponents.count
-        label = f"{name} ({env.scenario.backend}, {opponents} opponents)"
-        if env.scenario.backend == "sumo":
-            rows.append((f"{label}: libsumo alone (step + moveToXY)", raw_libsumo(env, args.steps)))
-        rows.append((f"{label}: backend physics only", bare))
-        rows.append((f"{label}: lkbench env", env_sps))
-        ratios.append((name, env_sps, bare, adapter_us(env)))
-        env.close()
+        for model in ("kinematic", "dynamic"):
+            env = LaneKeepingEnv(name, termination="none", vehicle_model=model)
+            episodes = record_episodes(env, args.steps)
+            bare = replay(env, episodes, bare=True)
+            env_sps = replay(env, episodes, bare=False)
+            opponents = env.scenario.opponents.count
+            label = f"{name} ({env.scenario.backend}, {opponents} opponents, {model})"
+            if env.scenario.backend == "sumo" and model == "kinematic":
+                rows.append(
+                    (f"{name}: libsumo alone (step + moveToXY)", raw_libsumo(env, args.steps))
+                )
+            rows.append((f"{label}: backend physics only", bare))
+            rows.append((f"{label}: lkbench env", env_sps))
+            ratios.append((f"{name} ({model})", env_sps, bare, adapter_us(env)))
+            by_model[(name, model)] = env_sps
+            env.close()
     print("policy steps per second, 15 Hz physics / 5 Hz policy, centerline driver's actions")
     for what, sps in rows:
-        print(f"  {what:<66}{sps:>9,.0f}")
+        print(f"  {what:<78}{sps:>9,.0f}")
     for name, env_sps, bare, per_call in ratios:
         print(
             f"{name}: env / racetrack-v0 as shipped {env_sps / shipped:.1f}x, "
             f"env overhead over backend physics {bare / env_sps - 1:+.0%}, "
             f"SCR adapter {per_call:.1f} us per call"
         )
+    for name in (args.scenario, args.sumo_scenario):
+        ratio = by_model[(name, "dynamic")] / by_model[(name, "kinematic")]
+        print(f"{name}: dynamic model env speed / kinematic model's {ratio:.2f}")
 
 
 if __name__ == "__main__":

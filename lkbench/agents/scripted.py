@@ -27,6 +27,12 @@ from lkbench.world.track import Track
 #: Share of the grip the speed plan uses in curves and when braking.
 LATERAL_MARGIN = 0.65
 BRAKING_MARGIN = 0.6
+#: The pure pursuit's shortest look-ahead (m), for the dynamic model ...
+LOOKAHEAD_MIN_M = 6.0
+#: ... and the share of the grip its steering may ask for; its speed target is the
+#: plan's this far ahead (s), so that it brakes before the plan's speed drops.
+STEERING_MARGIN = 0.85
+BRAKING_PREVIEW_S = 0.8
 #: An opponent ahead closer than this (m) makes the driver move to a passing line.
 PASSING_DISTANCE = 40.0
 #: ... and, while still on its line closer than this, slow down behind it.
@@ -58,9 +64,22 @@ class CenterlineDriver:
     """Wheel angle (rad) per unit of trackPos."""
     passing_offset: float = 0.5
     """trackPos of the passing line, beside an opponent ahead."""
+    speed_factor: float = 1.0
+    """The speed plan times this: 1.3 enters every curve 30% too fast (a test of what
+    the car does beyond the grip)."""
+    lookahead_s: float = 1.0
+    """Dynamic model: pure pursuit's look-ahead time (s of driving, at least
+    LOOKAHEAD_MIN_M)."""
+    slip_gain: float = 0.5
+    """Wheel angle (rad) per radian of body slip angle atan(speedY / speedX): counter-
+    steering when the rear slides out (0 in the kinematic model, which has no slip)."""
+    traction_slip: float = 0.04
+    """Rear wheels faster than the front ones by this share: the throttle is cut (a
+    traction control from wheelSpinVel, as snakeoil's)."""
 
     def __post_init__(self) -> None:
         self.speed_plan = self._plan_speeds()
+        self._dynamic = self.params.model == "dynamic"
         # Brake no harder than the plan assumes: with LATERAL_MARGIN of the grip in
         # cornering, the pair stays inside the friction circle (0.65^2 + 0.6^2 < 1).
         self._max_brake = min(1.0, BRAKING_MARGIN * self.params.grip * G / self.params.max_brake)
@@ -69,9 +88,9 @@ class CenterlineDriver:
         mu_g = self.params.grip * G
         top = 0.95 * VehicleModel(self.params).top_speed()
         kappa = np.maximum(np.abs(self.track.curvature), 1e-6)
-        v = np.minimum(np.sqrt(LATERAL_MARGIN * mu_g / kappa), top)
+        v = np.minimum(np.sqrt(LATERAL_MARGIN * mu_g / kappa) * self.speed_factor, top)
         ds = self.track.segment_lengths
-        brake = BRAKING_MARGIN * mu_g
+        brake = BRAKING_MARGIN * mu_g * self.speed_factor**2
         n = len(v)
         for _ in range(2):  # twice round: braking zones may wrap over the start line
             for i in range(n - 1, -1, -1):
@@ -84,21 +103,79 @@ class CenterlineDriver:
         speed = state.speedX / KMH
         preview = state.distFromStart + 0.3 * speed
         lane_target, gap = _passing_line(state, self.passing_offset)
-        delta = (
-            math.atan(p.wheelbase * self.track.curvature_at(preview))
-            + self.heading_gain * state.angle
-            - self.offset_gain * (state.trackPos - lane_target)
-        )
+        if self._dynamic:
+            delta = self._pursuit(state, speed, lane_target)
+        else:
+            feedforward = math.atan(p.wheelbase * self.track.curvature_at(preview))
+            delta = (
+                feedforward
+                + self.heading_gain * state.angle
+                - self.offset_gain * (state.trackPos - lane_target)
+            )
         steer = max(-1.0, min(1.0, delta / p.max_steer))
         if self.full_throttle:
             return np.array([steer, 1.0, 0.0], dtype=np.float32)
         target = self.speed_plan[self.track.index_at(state.distFromStart)]
+        if self._dynamic:  # the plan of the next BRAKING_PREVIEW_S: braking takes time
+            ahead = self.track.index_at(state.distFromStart + BRAKING_PREVIEW_S * speed)
+            target = min(target, self.speed_plan[ahead])
         if gap < FOLLOW_DISTANCE:  # a car ahead on our line: keep a time gap
             target = min(target, max(0.0, (gap - 6.0) / 1.5))
         error = target - speed
         accel = max(0.0, min(1.0, 0.5 * error))
         brake = max(0.0, min(self._max_brake, -0.3 * error))
+        if self._dynamic:
+            accel = min(accel, self._traction(state, speed))
+            brake = min(brake, self._braking(state, speed))
         return np.array([steer, accel, brake], dtype=np.float32)
+
+    def _spare_grip(self, state: SCRState, speed: float) -> float:
+        """What the friction circle (LATERAL_MARGIN of it) leaves beside this curve's
+        cornering force (m/s^2)."""
+        mu_g = self.params.grip * G
+        lateral = speed * speed * abs(state.curvature)
+        return math.sqrt(max(0.0, (LATERAL_MARGIN * mu_g) ** 2 - lateral * lateral))
+
+    def _braking(self, state: SCRState, speed: float) -> float:
+        """The most brake the tyres can take in this curve: braking moves load off the
+        rear axle, and a rear that runs out of grip spins the car."""
+        return min(self._max_brake, self._spare_grip(state, speed) / self.params.max_brake)
+
+    def _pursuit(self, state: SCRState, speed: float, lane_target: float) -> float:
+        """Pure pursuit (the dynamic model): the wheel angle of the circle through a
+        point of the driving line ``lookahead`` seconds ahead, which damps the car's
+        yaw where feedback on angle and trackPos alone would make it weave; plus
+        counter-steer against the body slip."""
+        p = self.params
+        ahead = max(LOOKAHEAD_MIN_M, self.lookahead_s * speed)
+        s = state.distFromStart + ahead
+        half = 0.5 * self.track.widths[self.track.index_at(s)]
+        tx, ty, _ = self.track.pose_at(s, lane_target * half)
+        dx, dy = tx - state.x, ty - state.y
+        c, si = math.cos(state.yaw), math.sin(state.yaw)
+        forward, left = dx * c + dy * si, -dx * si + dy * c
+        distance = max(math.hypot(forward, left), 1.0)
+        alpha = math.atan2(left, forward)
+        slip = math.atan2(state.speedY, max(abs(state.speedX), 1.0))
+        # The circle's curvature, capped where it would ask the tyres for more than
+        # STEERING_MARGIN of the grip (a sharper input saturates them and the car snaps).
+        cap = STEERING_MARGIN * p.grip * G / max(speed * speed, 1.0)
+        curvature = max(-cap, min(cap, 2.0 * math.sin(alpha) / distance))
+        return math.atan(p.wheelbase * curvature) + self.slip_gain * slip
+
+    def _traction(self, state: SCRState, speed: float) -> float:
+        """The most throttle the rear tyres can put down: what the friction circle
+        leaves beside the cornering force of this curve, cut while the rear wheels
+        spin faster than the front ones."""
+        p = self.params
+        engine = min(p.max_accel, p.power_per_mass / max(speed, 1e-3))
+        limit = min(1.0, self._spare_grip(state, speed) / engine)
+        front = 0.5 * (state.wheelSpinVel[0] + state.wheelSpinVel[1])
+        rear = 0.5 * (state.wheelSpinVel[2] + state.wheelSpinVel[3])
+        slip = (rear - front) / max(abs(front), 1.0)
+        if slip > self.traction_slip:
+            limit *= max(0.0, 1.0 - 10.0 * (slip - self.traction_slip))
+        return limit
 
 
 def _passing_line(state: SCRState, offset: float) -> tuple[float, float]:
@@ -137,9 +214,14 @@ class SimpleDriver:
     by the estimated sharpness of the turn ahead; accel/brake from the sigmoid
     2 / (1 + exp(speedX - target)) - 1. Off the track, a moderate 0.3 throttle.
 
+    Its ABS filter as published: above 3 m/s, a car faster than its wheels' mean
+    rim speed by more than 2 m/s has its brake eased by the excess over 3 (lkbench's
+    wheel radius replaces the TORCS car's). It does nothing in the kinematic model,
+    whose wheels never slip.
+
     Left out, because lkbench's car cannot do them: the stuck recovery (it reverses,
-    and lkbench has no reverse gear), the gear table (the gearbox is automatic), ABS
-    and the clutch (the vehicle model has no wheel slip).
+    and lkbench has no reverse gear), the gear table (the gearbox is automatic) and the
+    clutch.
     """
 
     steer_lock: float = 0.366519
@@ -149,12 +231,32 @@ class SimpleDriver:
     max_speed: float = 150.0
     sin5: float = 0.08716
     cos5: float = 0.99619
+    wheel_radius: float = 0.3
+    abs_slip: float = 2.0
+    abs_range: float = 3.0
+    abs_min_speed: float = 3.0
+
+    @classmethod
+    def for_model(cls, model: str) -> SimpleDriver:
+        """The driver tuned for a vehicle model: on the dynamic car, which spins when
+        braked hard into a curve at 5 Hz, it brakes for curves as the kits' variants
+        with ``maxSpeedDist = 100`` do (the original 70 on the kinematic car)."""
+        return cls(max_speed_dist=100.0) if model == "dynamic" else cls()
 
     def act(self, observation: np.ndarray, state: SCRState) -> np.ndarray:
         steer = max(-1.0, min(1.0, self._steer(state)))
         accel_and_brake = self._accel(state)
         accel, brake = max(0.0, accel_and_brake), max(0.0, -accel_and_brake)
-        return np.array([steer, accel, brake], dtype=np.float32)
+        return np.array([steer, accel, self._abs(state, brake)], dtype=np.float32)
+
+    def _abs(self, st: SCRState, brake: float) -> float:
+        speed = st.speedX / KMH
+        if speed < self.abs_min_speed:
+            return brake
+        slip = speed - float(np.mean(st.wheelSpinVel)) * self.wheel_radius
+        if slip > self.abs_slip:
+            brake -= (slip - self.abs_slip) / self.abs_range
+        return max(0.0, brake)
 
     def _steer(self, st: SCRState) -> float:
         target_angle = st.angle - st.trackPos * 0.5
@@ -225,7 +327,7 @@ POLICIES: dict[str, ScriptedPolicy] = {
         "follows the axis at the grip limit's speed (reads the track's curvature)",
     ),
     "scr-simple": ScriptedPolicy(
-        lambda track, params, rng: SimpleDriver(),
+        lambda track, params, rng: SimpleDriver.for_model(params.model),
         "the SCR championship's example driver (SCR sensors only)",
         SIMPLE_DRIVER_BEAMS_DEG,
     ),

@@ -36,13 +36,28 @@ class EgoReading(NamedTuple):
     vy: float
     gear: int = 0
     rpm: float = 0.0
+    wheel_spin: tuple[float, float, float, float] | None = None
+    """Spin velocity of each wheel (rad/s; front left, front right, rear left, rear
+    right), None where the wheels roll without slip (the kinematic model)."""
 
 
 def ego_reading(state: VehicleState) -> EgoReading:
-    """What every backend reports of its ego: the vehicle model's state."""
+    """What every backend reports of its ego: the vehicle model's state (its velocity
+    turned into the world frame)."""
     c, s = math.cos(state.yaw), math.sin(state.yaw)
+    lateral = state.lateral_speed
+    spin = None
+    if state.wheel_front is not None and state.wheel_rear is not None:
+        spin = (state.wheel_front, state.wheel_front, state.wheel_rear, state.wheel_rear)
     return EgoReading(
-        state.x, state.y, state.yaw, state.speed * c, state.speed * s, state.gear, state.rpm
+        state.x,
+        state.y,
+        state.yaw,
+        state.speed * c - lateral * s,
+        state.speed * s + lateral * c,
+        state.gear,
+        state.rpm,
+        spin,
     )
 
 

@@ -38,7 +38,7 @@ def describe(scenario: Scenario) -> list[tuple[str, str]]:
             f"{ep.max_steps} steps at {ep.policy_frequency} Hz "
             f"(physics {ep.simulation_frequency} Hz), learned = {ep.learned_laps} laps",
         ),
-        ("vehicle", f"grip mu = {scenario.vehicle.grip:g}"),
+        ("vehicle", f"{scenario.vehicle.model} model, grip mu = {scenario.vehicle.grip:g}"),
         ("sensors", f"features {scenario.sensors.features}, noisy {scenario.sensors.noisy}"),
     ]
 

@@ -109,7 +109,7 @@ def _build(root: etree._Element, file: str, lines: dict[str, int]) -> Scenario:
             int(ep["policyFrequency"]),
             int(ep["learnedLaps"]),
         ),
-        vehicle=VehicleParams(grip=float(veh["grip"])),
+        vehicle=VehicleParams(grip=float(veh["grip"]), model=veh["model"]),
         sensors=SensorSpec(
             sen["noisy"] in ("true", "1"),
             sen["features"],
@@ -224,7 +224,9 @@ def to_xml(scenario: Scenario) -> bytes:
     )
     e = scenario.ego
     etree.SubElement(root, "ego", start=_num(e.start), lane=str(e.lane), speed=_num(e.speed))
-    etree.SubElement(root, "vehicle", grip=_num(scenario.vehicle.grip))
+    etree.SubElement(
+        root, "vehicle", grip=_num(scenario.vehicle.grip), model=scenario.vehicle.model
+    )
     ep = scenario.episode
     etree.SubElement(
         root,

@@ -61,6 +61,7 @@ def state_of(fields: dict[str, tuple[float, ...]]) -> SCRState:
         damage=one["damage"],
         gear=int(one["gear"]),
         rpm=one["rpm"],
+        wheelSpinVel=np.asarray(fields["wheelSpinVel"]),
     )
 
 

@@ -23,7 +23,7 @@ import math
 import re
 from dataclasses import dataclass
 
-from lkbench.task.sensors import WHEEL_RADIUS, SCRState
+from lkbench.task.sensors import SCRState
 from lkbench.world.spec import DEFAULT_BEAMS_DEG, beams_problem
 
 IDENTIFIED = b"***identified***"
@@ -188,8 +188,7 @@ def format_action(
 def state_values(state: SCRState) -> dict[str, tuple[float, ...]]:
     """The state string's values, SCR units: what lkbench simulates, plus
     :data:`FIXED_FIELDS`. ``speedZ`` is 0 (flat roads); the four ``wheelSpinVel`` are
-    the speed over the wheel radius (rad/s: no wheel slip in lkbench's car)."""
-    spin = state.speedX / 3.6 / WHEEL_RADIUS
+    the vehicle model's (rad/s; rolling without slip in the kinematic model)."""
     return {
         "angle": (state.angle,),
         "curLapTime": (state.curLapTime,),
@@ -207,7 +206,7 @@ def state_values(state: SCRState) -> dict[str, tuple[float, ...]]:
         "speedZ": (0.0,),
         "track": tuple(state.track.tolist()),
         "trackPos": (state.trackPos,),
-        "wheelSpinVel": (spin,) * 4,
+        "wheelSpinVel": tuple(float(w) for w in state.wheelSpinVel),
         "z": (FIXED_FIELDS["z"],),
         "focus": FIXED_FOCUS,
     }

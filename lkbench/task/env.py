@@ -8,6 +8,7 @@ step and ``info["termination"]`` names the cause of the episode's end (None befo
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from collections.abc import Sequence
@@ -27,6 +28,7 @@ from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRAdapter, SCRState
 from lkbench.task.termination import OUT_OF_TRACK, TIME_LIMIT
 from lkbench.task.termination import termination as termination_scheme
+from lkbench.world.dynamics import MODELS
 from lkbench.world.spec import beams_problem
 
 ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
@@ -53,6 +55,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         beams_deg: Sequence[float] | None = None,
         backend_options: dict[str, Any] | None = None,
         render_mode: str | None = None,
+        vehicle_model: str | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
@@ -64,6 +67,8 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         ``render_mode``: ``rgb_array`` (top-down frames of the track, the same on every
         backend, for videos: gymnasium's RecordVideo works) or ``human`` (SUMO: sumo-gui,
         as ``gui=True``; highway-env: a matplotlib window, drawn every step).
+        ``vehicle_model`` overrides the scenario's (``dynamic`` or ``kinematic``: the
+        ``-v3`` ids are registered with ``kinematic``).
         """
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise InputError(
@@ -71,6 +76,13 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         self.render_mode = render_mode
         self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
+        if vehicle_model is not None and vehicle_model != self.scenario.vehicle.model:
+            if vehicle_model not in MODELS:
+                raise InputError(
+                    f"vehicle_model must be {' or '.join(MODELS)}, not {vehicle_model!r}"
+                )
+            vehicle = dataclasses.replace(self.scenario.vehicle, model=vehicle_model)
+            self.scenario = dataclasses.replace(self.scenario, vehicle=vehicle)
         self.termination = termination_scheme(termination).with_options(
             stuck_grace_steps, stuck_speed_kmh
         )

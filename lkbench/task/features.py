@@ -16,7 +16,7 @@ import numpy as np
 
 from lkbench.core.errors import InputError
 from lkbench.core.lookup import lookup
-from lkbench.task.sensors import KMH, SENSOR_RANGE, WHEEL_RADIUS, SCRState
+from lkbench.task.sensors import SENSOR_RANGE, SCRState
 
 
 @dataclass(frozen=True)
@@ -101,7 +101,7 @@ def _scr29(st: SCRState) -> np.ndarray:
     out[21] = st.speedX / 300.0
     out[22] = st.speedY / 300.0
     out[23] = 0.0  # speedZ: flat roads
-    out[24:28] = (st.speedX / KMH / WHEEL_RADIUS) / 100.0
+    out[24:28] = st.wheelSpinVel / 100.0
     out[28] = st.rpm / 10000.0
     return out
 
@@ -131,7 +131,7 @@ FEATURE_SETS: dict[str, FeatureSet] = {
         FeatureSet(
             "scr29",
             "DDPG-Keras-Torcs's 29 values: angle/pi, track/200 (19), trackPos, "
-            "speedX/Y/Z/300, wheelSpinVel/100 (4, rolling without slip), rpm/10000",
+            "speedX/Y/Z/300, wheelSpinVel/100 (4), rpm/10000",
             _scr29,
             SCR29_NAMES,
             *SCR29_BOUNDS,

@@ -24,8 +24,11 @@ Names, units and signs follow the SCR championship manual (see ``shared/SCR.md``
   since the episode started (starts need not be on the start line); ``distRaced`` is
   that net progress in metres (negative after driving backwards from the start).
 - ``damage``: lkbench counts collisions (one point per contact with an opponent).
+- ``wheelSpinVel``: the four wheels' spin velocities (rad/s) of the dynamic vehicle
+  model (front, then rear; the two wheels of an axle are one in a single-track model);
+  speed over wheel radius where the kinematic model has no wheel slip.
 - Not simulated, hence omitted: focus, fuel, racePos, z, speedZ (always 0 on flat
-  roads), wheelSpinVel (derived from speed where a feature set needs it).
+  roads).
 """
 
 from __future__ import annotations
@@ -73,6 +76,8 @@ class SCRState:
     damage: float
     gear: int
     rpm: float
+    wheelSpinVel: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    """rad/s: front left, front right, rear left, rear right (SCR's order)."""
     # lkbench extras, for metrics and plots (never in an observation by default).
     x: float = 0.0
     y: float = 0.0
@@ -176,10 +181,11 @@ class SCRAdapter:
         c, s = math.cos(ego.yaw), math.sin(ego.yaw)
         track_pos = proj.r / proj.half_width
         i = proj.index
+        speed_x = (ego.vx * c + ego.vy * s) * KMH
         return SCRState(
             angle=wrap_angle(proj.heading - ego.yaw),
             trackPos=track_pos,
-            speedX=(ego.vx * c + ego.vy * s) * KMH,
+            speedX=speed_x,
             speedY=(-ego.vx * s + ego.vy * c) * KMH,
             track=self._rangefinders(ego, i, abs(track_pos) > 1.0),
             opponents=self._opponents(ego, opponents),
@@ -191,12 +197,20 @@ class SCRAdapter:
             damage=damage,
             gear=ego.gear,
             rpm=ego.rpm,
+            wheelSpinVel=self._wheel_spin(ego, speed_x),
             x=ego.x,
             y=ego.y,
             yaw=ego.yaw,
             curvature=float(self.track.curvature[i]),
             on_curve=bool(self.track.is_curve[i]),
         )
+
+    @staticmethod
+    def _wheel_spin(ego: EgoReading, speed_x: float) -> np.ndarray:
+        """The backend's wheel speeds, or rolling without slip where it has none."""
+        if ego.wheel_spin is None:
+            return np.full(4, speed_x / KMH / WHEEL_RADIUS)
+        return np.array(ego.wheel_spin)
 
     def _rangefinders(self, ego: EgoReading, index: int, off_track: bool) -> np.ndarray:
         if off_track:

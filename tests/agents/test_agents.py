@@ -330,7 +330,7 @@ def test_the_readme_example_runs():
     import gymnasium as gym
     from stable_baselines3 import SAC
 
-    env = gym.make("lkbench/Racetrack-v3", termination="out-of-track", max_steps=1000)
+    env = gym.make("lkbench/Racetrack-v4", termination="out-of-track", max_steps=1000)
     model = SAC("MlpPolicy", env, policy_kwargs={"net_arch": [64, 64]}, seed=0, learning_starts=50)
     model.learn(total_timesteps=120)
     obs, info = env.reset(seed=1)

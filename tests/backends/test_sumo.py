@@ -57,7 +57,10 @@ def test_same_segment_track_on_both_backends():
         results[name] = (env.track.length, result.summary)
     (len_h, hw), (len_s, su) = results["paper-track"], results["paper-track-sumo"]
     assert len_s == pytest.approx(len_h, rel=0.01)
-    assert su["laps"] == hw["laps"] >= 1  # the same driver completes the same laps
+    # The same driver laps as fast and drives as far on both (a count of laps is a
+    # threshold: 7.1 and 6.99 laps of these 400 s are 7 and 6).
+    assert min(su["laps"], hw["laps"]) >= 1
+    assert su["last_lap_time_s"] == pytest.approx(hw["last_lap_time_s"], rel=0.025)
     assert su["distance_m"] == pytest.approx(hw["distance_m"], rel=0.02)
     assert abs(su["mean_abs_track_pos"] - hw["mean_abs_track_pos"]) < 0.05
 

@@ -274,11 +274,12 @@ def test_a_suite_copies_the_cells_another_suite_finished_and_runs_the_rest(
         .replace("seeds: [100]", "seeds: [100, 101]"),
     )
     dry = _bench(results, "--dry-run", suite=str(subset))
-    assert dry.stdout.count("finished in smoke (copied)") == 4, dry.stdout
+    # 4 qlearn cells and the 4 reference cells (the same scenarios and episodes)
+    assert dry.stdout.count("finished in smoke (copied)") == 8, dry.stdout
     result = _bench(results, suite=str(subset))
     assert result.returncode == 0, result.stderr
-    assert "4 cells are the same experiments as finished cells of smoke" in result.stdout
-    assert "4 cells run now, 4 finished before" in result.stdout
+    assert "8 cells are the same experiments as finished cells of smoke" in result.stdout
+    assert "4 cells run now, 8 finished before" in result.stdout
     copied = {k: v for k, v in _outcomes(results / "subset").items() if "-s100-" in k}
     assert copied == {k: v for k, v in reference.items() if k.startswith("qlearn")}
     for name in copied:
@@ -347,7 +348,7 @@ def test_a_truncated_record_is_reported_and_its_cell_rerun(reference, tmp_path):
     rerun = _bench(tmp_path)
     assert rerun.returncode == 0, rerun.stderr
     assert f"{record.parent.name}: record.json is unreadable; running it again" in rerun.stderr
-    assert "1 cells run now, 7 finished before" in rerun.stdout
+    assert "1 cells run now, 11 finished before" in rerun.stdout
     assert _outcomes(tmp_path / "smoke") == reference
 
 

@@ -64,6 +64,24 @@ def test_the_state_string_has_scr_s_fields_in_scr_s_order_with_lkbench_s_values(
     assert fields["focus"] == (-1.0,) * 5
 
 
+def test_the_state_string_carries_the_dynamic_car_s_wheel_speeds_and_lateral_speed():
+    """Under power in a curve the rear wheels spin faster than the front ones and the car
+    slides a little: the state string sends what the vehicle model has (TORCS-era
+    traction control reads wheelSpinVel)."""
+    env = LaneKeepingEnv("racetrack")
+    _obs, info = env.reset(seed=0)
+    for _ in range(15):
+        _obs, _, _, _, info = env.step(np.array([0.3, 1.0, 0.0], dtype=np.float32))
+    env.close()
+    state = info["scr"]
+    fields = parse_fields(format_state(state).decode())
+    spin = fields["wheelSpinVel"]
+    assert spin[2] > spin[0]  # rear-wheel drive under power
+    np.testing.assert_allclose(spin, state.wheelSpinVel, rtol=1e-5)
+    assert abs(fields["speedY"][0]) > 0.1
+    assert fields["speedY"] == pytest.approx((state.speedY,), rel=1e-5)
+
+
 def test_actions_are_parsed_in_any_order_missing_fields_zero_out_of_range_clipped():
     action = parse_action("(steer -0.25)(accel 0.5)")
     assert (action.steer, action.accel, action.brake, action.meta) == (-0.25, 0.5, 0.0, False)

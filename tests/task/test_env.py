@@ -10,7 +10,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lkbench
-from lkbench.agents.scripted import make_policy, scripted_policy
+from lkbench.agents.scripted import LATERAL_MARGIN, CenterlineDriver, make_policy, scripted_policy
+from lkbench.run.evaluation import run_episode
 from lkbench.scenario import bundled_names
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.rewards import reward_function
@@ -22,7 +23,8 @@ IDS = lkbench.register_envs()
 def test_registration_is_idempotent_and_covers_every_bundled_scenario():
     assert lkbench.register_envs() == IDS
     assert {lkbench.env_id(n) for n in bundled_names()} == set(IDS)
-    assert "lkbench/Racetrack-v3" in IDS
+    assert "lkbench/Racetrack-v4" in IDS
+    assert "lkbench/Racetrack-v3" in gym.registry  # the kinematic model's, kept
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -38,7 +40,7 @@ def test_same_seed_same_actions_same_observations(name):
 
 
 def test_make_takes_termination_features_and_reward():
-    env = gym.make("lkbench/Racetrack-v3", termination="stuck", features="paper", reward="forward")
+    env = gym.make("lkbench/Racetrack-v4", termination="stuck", features="paper", reward="forward")
     obs, info = env.reset(seed=1)
     assert obs.shape == (2,)
     assert env.unwrapped.termination.name == "stuck"
@@ -52,7 +54,7 @@ def test_make_takes_termination_features_and_reward():
 
 
 def test_gymnasium_time_limit_names_its_cause():
-    env = gym.make("lkbench/Racetrack-v3", max_episode_steps=7)
+    env = gym.make("lkbench/Racetrack-v4", max_episode_steps=7)
     env.reset(seed=0)
     for step in range(1, 8):
         _, _, terminated, truncated, info = env.step(np.array([0.0, 0.5, 0.0], dtype=np.float32))
@@ -206,7 +208,11 @@ def test_leaving_the_track_ends_the_out_of_track_scheme_at_its_price(reward, end
 
 
 def test_penalised_end_charges_every_end_but_the_time_limit():
-    spin = LaneKeepingEnv("racetrack", termination="none", reward="penalised-end")
+    # the kinematic car at full lock and throttle turns horizontal on the track within
+    # 200 steps (the dynamic one slides off the road first); the reward is the same
+    spin = LaneKeepingEnv(
+        "racetrack", termination="none", reward="penalised-end", vehicle_model="kinematic"
+    )
     spin.reset(seed=0)
     for _ in range(200):
         _, reward, terminated, _, info = spin.step(np.array([1.0, 1.0, 0.0], dtype=np.float32))
@@ -293,8 +299,15 @@ def test_an_action_outside_the_space_is_clipped_with_one_warning():
 @pytest.mark.parametrize("name", ["racetrack", "sumo-oval"])
 def test_contacts_with_opponents_count_once_each_as_damage(name):
     """The SCR example driver has no eye for opponents and drives into slower cars:
-    each contact adds 1 to damage once, however many steps the cars stay together."""
-    env = LaneKeepingEnv(name, max_steps=3000, beams_deg=scripted_policy("scr-simple").beams_deg)
+    each contact adds 1 to damage once, however many steps the cars stay together.
+    (On the kinematic car, with which this driver is faster through racetrack's curves
+    and catches the opponents; counting contacts is the backends', not the model's.)"""
+    env = LaneKeepingEnv(
+        name,
+        max_steps=3000,
+        beams_deg=scripted_policy("scr-simple").beams_deg,
+        vehicle_model="kinematic",
+    )
     damage, close = [], 0
     for _, info in _drive(env, "scr-simple"):
         damage.append(info["scr"].damage)
@@ -303,3 +316,22 @@ def test_contacts_with_opponents_count_once_each_as_damage(name):
     increments = np.diff([0.0, *damage])
     assert damage[-1] >= 2 and set(increments) <= {0.0, 1.0}
     assert damage[-1] < close / 2, "a contact lasting several steps counts once"
+
+
+@pytest.mark.slow
+def test_thirty_percent_above_the_grip_limit_the_car_leaves_the_road_or_spins():
+    """The dynamic car entering every curve 30% faster than sqrt(mu g R): off the road
+    or round; under scheme none a spin on the track ends the episode as the paper says
+    (the car turned horizontal)."""
+    ends = {}
+    for name in bundled_names():
+        env = LaneKeepingEnv(name, termination="none", max_steps=1500)
+        driver = CenterlineDriver(
+            env.track, env.scenario.vehicle, speed_factor=1.3 / math.sqrt(LATERAL_MARGIN)
+        )
+        record = run_episode(env, driver, 0)
+        env.close()
+        assert record.max_abs_track_pos > 1.0 or record.summary["cause"] == "horizontal", name
+        ends[name] = record.summary["cause"]
+    assert set(ends.values()) <= {"horizontal", "time-limit"}
+    assert "horizontal" in ends.values()

@@ -34,7 +34,9 @@ def test_rgb_array_frames_show_the_ego_where_it_drives(name):
     assert np.linalg.norm(after.mean(axis=0) - before.mean(axis=0)) > 3  # it moved
 
 
-@pytest.mark.parametrize("env_id", ["lkbench/Racetrack-v3", "lkbench/SumoOval-v3"])
+@pytest.mark.parametrize(
+    "env_id", ["lkbench/Racetrack-v4", "lkbench/SumoOval-v4", "lkbench/Racetrack-v3"]
+)
 def test_gymnasium_record_video_writes_an_episode(tmp_path, env_id):
     env = gym.make(env_id, render_mode="rgb_array", max_steps=40)
     folder = tmp_path / "videos"

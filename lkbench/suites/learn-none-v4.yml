@@ -1,0 +1,18 @@
+# learn-none again under env rules -v4: the dynamic single-track car (tyre slip, load
+# transfer, spins, wheel spin) of lkbench 0.3.0. Everything else is learn-none's (the
+# same agents, budgets, settings, scenarios and held-out seeds 200-204): nothing was
+# tuned under the new physics, so the seeds are still unseen for it, and each cell
+# compares with its -v3 twin in learn-none. The bar of the held-out check: each paper
+# agent at 10 laps in at least 4 of 5 seeds on racetrack (highway-env) and sumo-oval
+# (SUMO).
+description: do the agents reach 10 laps on the dynamic car (-v4)? scheme none, racetrack and sumo-oval, held-out seeds 200-204
+algorithms: [qlearn, dqn, dqn-noreplay, ddac]
+terminations: [none]
+scenarios: [racetrack, sumo-oval]
+seeds: [200, 201, 202, 203, 204]
+reward: penalised
+steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
+hyperparameters:
+  dqn-noreplay: {exploration_fraction: 0.15}
+learned_laps: 10
+eval_episodes: 3
