@@ -62,6 +62,16 @@ def eval_dir(cell_dir: Path) -> EvalDir:
     return EvalDir(cell_dir / EVAL)
 
 
+def scenario_name(scenario: str) -> str:
+    """A bundled name as given, a scenario file's stem: what a cell id names."""
+    return Path(scenario).stem if scenario.endswith(".xml") else scenario
+
+
+def identity_digest(identity: dict[str, Any]) -> str:
+    """The first 12 hex digits of the SHA-256 of an identity's sorted JSON."""
+    return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:12]
+
+
 @dataclass(frozen=True)
 class Cell:
     """One cell of a suite's grid, resolved (every default made explicit)."""
@@ -86,11 +96,11 @@ class Cell:
 
     @property
     def scenario_name(self) -> str:
-        return Path(self.scenario).stem if self.scenario.endswith(".xml") else self.scenario
+        return scenario_name(self.scenario)
 
     @property
     def cell_id(self) -> str:
-        digest = hashlib.sha256(json.dumps(self.identity, sort_keys=True).encode()).hexdigest()[:12]
+        digest = identity_digest(self.identity)
         return f"{self.algo}-{self.scenario_name}-{self.termination}-s{self.seed}-{digest}"
 
     @property
@@ -197,12 +207,11 @@ class ReferenceCell:
 
     @property
     def scenario_name(self) -> str:
-        return Path(self.scenario).stem if self.scenario.endswith(".xml") else self.scenario
+        return scenario_name(self.scenario)
 
     @property
     def cell_id(self) -> str:
-        digest = hashlib.sha256(json.dumps(self.identity, sort_keys=True).encode()).hexdigest()[:12]
-        return f"ref-{self.driver}-{self.scenario_name}-{digest}"
+        return f"ref-{self.driver}-{self.scenario_name}-{identity_digest(self.identity)}"
 
     @property
     def label(self) -> str:

@@ -8,12 +8,18 @@ stderr and exit with code 2, never a traceback.
 
 from __future__ import annotations
 
+import sys
 from typing import Annotated
 
 import typer
 
 from lkbench.cli import bench, report, run, scenario, scr
-from lkbench.cli.common import console
+from lkbench.cli.common import INPUT_ERROR, console
+
+try:  # typer 0.2x vendors click
+    from typer._click.exceptions import NoArgsIsHelpError, UsageError
+except ImportError:  # pragma: no cover - a typer that uses click itself
+    from click.exceptions import NoArgsIsHelpError, UsageError
 
 app = typer.Typer(
     name="lkbench",
@@ -53,8 +59,20 @@ report.register(app)
 
 
 def main() -> None:
-    """Console entry point."""
-    app(prog_name="lkbench")
+    """Console entry point: a usage error (an unknown option, a value out of range) is
+    one line on stderr and exit code 2, as every other mistake of the user's."""
+    try:
+        code = app(prog_name="lkbench", standalone_mode=False)
+    except NoArgsIsHelpError as err:  # a bare group: its help, as click prints it
+        print(err.ctx.get_help() if err.ctx is not None else "", file=sys.stderr)
+        sys.exit(INPUT_ERROR)
+    except UsageError as err:
+        command = err.ctx.command_path if err.ctx is not None else "lkbench"
+        print(f"{command}: error: {err.format_message()}", file=sys.stderr)
+        sys.exit(INPUT_ERROR)
+    except typer.Abort:
+        sys.exit(130)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":

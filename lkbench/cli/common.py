@@ -15,8 +15,11 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from lkbench.core.errors import InputError, ProblemsError
 from lkbench.task.termination import TERMINATIONS
 
-console = Console()
-errors = Console(stderr=True)
+#: Printed to a file or a pipe, a table keeps its full width (rich would cut it at 80
+#: columns: "out-of..." rows that cannot be told apart); on a terminal, the terminal's.
+LOG_WIDTH = 250
+console = Console(width=None if sys.stdout.isatty() else LOG_WIDTH)
+errors = Console(stderr=True, width=None if sys.stderr.isatty() else LOG_WIDTH)
 
 INPUT_ERROR = 2
 #: Where a user's own runs go by default: apart from the project's published records
