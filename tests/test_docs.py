@@ -15,14 +15,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from typer._click.exceptions import UsageError  # typer >= 0.29 vendors click
 from typer.main import get_command
 
 from lkbench.cli import app
-
-try:  # typer 0.2x vendors its own click
-    from typer._click.exceptions import UsageError
-except ImportError:  # pragma: no cover - typer with click as a dependency
-    from click import UsageError
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]

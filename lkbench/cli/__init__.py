@@ -13,13 +13,11 @@ from typing import Annotated
 
 import typer
 
+# typer >= 0.29 (pyproject's range) vendors click: its usage errors are these.
+from typer._click.exceptions import NoArgsIsHelpError, UsageError
+
 from lkbench.cli import bench, report, run, scenario, scr
 from lkbench.cli.common import INPUT_ERROR, console
-
-try:  # typer 0.2x vendors click
-    from typer._click.exceptions import NoArgsIsHelpError, UsageError
-except ImportError:  # pragma: no cover - a typer that uses click itself
-    from click.exceptions import NoArgsIsHelpError, UsageError
 
 app = typer.Typer(
     name="lkbench",
