@@ -3,7 +3,7 @@ the same env stepped in-process, in one run.
 
 The SCR championship's example driver (SimpleDriver) drives both: in-process it calls
 ``env.step`` directly; over the protocol, ``lkbench scr-server`` runs in its own process
-(lockstep) and this process is the client (``lkbench.task.sensors.client``: parsing the state
+(lockstep) and this process is the client (``lkbench.scr.client``: parsing the state
 string, writing the action), as a TORCS-era Python client would be; then the same with
 both processes pinned to one core. TORCS's SCR server is bound to real time: 50 ticks a
 second.

@@ -37,6 +37,14 @@ def scr_server(
         float, typer.Option(min=0.01, help="Seconds of client silence that end an episode.")
     ] = 10.0,
     seed: Annotated[int, typer.Option(help="Episode k is reset with seed + k.")] = 0,
+    client_id: Annotated[
+        str | None,
+        typer.Option(
+            "--id",
+            help="Serve only the client that identifies with this id (default: any id "
+            "that starts with SCR, as TORCS: SCR, SCRbot, SCR-3001...).",
+        ),
+    ] = None,
 ) -> None:
     """Serve SCENARIO over the SCR championship's UDP protocol, so that TORCS-era
     clients (snakeoil, gym_torcs, the C++ and Java kits) drive it unchanged.
@@ -63,6 +71,7 @@ def scr_server(
         realtime=realtime,
         timeout_s=timeout,
         seed=seed,
+        client_id=client_id,
     )
     with user_errors():
         server = SCRServer(config)

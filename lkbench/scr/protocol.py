@@ -5,7 +5,9 @@ kits. Every message is ASCII text of parenthesised fields, ``(name v1 v2 ...)``:
 
 - identification, client to server: ``SCR(init a1 ... a19)``, the client id followed
   by its 19 rangefinder angles in degrees (clockwise: negative looks left); a bare
-  ``SCR`` or ``SCR(init)`` asks for the default angles. Answer: ``***identified***``.
+  ``SCR`` or ``SCR(init)`` asks for the default angles. As TORCS's server, any id whose
+  first three characters are ``SCR`` identifies (``SCR-3001``, ``SCRbot``: TORCS
+  compares three characters). Answer: ``***identified***``.
 - state, server to client, every step: the fields of :data:`STATE_FIELDS`, in this
   order, as the SCR server writes them.
 - action, client to server: ``(accel v)(brake v)(gear v)(steer v)(clutch v)(focus v)
@@ -75,7 +77,9 @@ ACTION_RANGES = {
 #: angles where the manual has one).
 IGNORED_ACTION_FIELDS = frozenset({"gear", "clutch", "focus"})
 
-_INIT = re.compile(r"^([A-Za-z0-9_]+)(.*)$", re.DOTALL)
+#: An identification: an id that starts with SCR (up to the first parenthesis), then
+#: its fields.
+_INIT = re.compile(r"^(SCR[^(\s]*)(.*)$", re.DOTALL)
 
 
 class ProtocolError(ValueError):
@@ -129,12 +133,25 @@ def parse_fields(text: str) -> dict[str, tuple[float, ...]]:
     return fields
 
 
-def parse_init(text: str, client_id: str = CLIENT_ID) -> tuple[float, ...] | None:
-    """The beam angles of an identification message (defaults when it names none), or
-    None when ``text`` is not an identification; ProtocolError when it is a bad one."""
+@dataclass(frozen=True, slots=True)
+class Identification:
+    """Who identified (the id the client sent) and the beam angles it asked for."""
+
+    client_id: str
+    beams: tuple[float, ...]
+
+
+def parse_init(text: str, client_id: str | None = None) -> Identification | None:
+    """The identification ``text`` is (the default beams when it names none), or None
+    when it is none (or, with ``client_id``, another client's); ProtocolError when it
+    is a bad one."""
     match = _INIT.match(text.strip())
-    if match is None or match.group(1) != client_id:
+    if match is None or client_id not in (None, match.group(1)):
         return None
+    return Identification(match.group(1), _init_beams(match))
+
+
+def _init_beams(match: re.Match[str]) -> tuple[float, ...]:
     rest = match.group(2).strip()
     if not rest:
         return DEFAULT_BEAMS_DEG

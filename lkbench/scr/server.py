@@ -1,7 +1,7 @@
 """An SCR championship server over UDP: TORCS-era clients drive an lkbench scenario.
 
 One car per server, as one SCR server port serves one car; several servers on
-consecutive ports run independent races. The protocol (see :mod:`lkbench.task.sensors.protocol`):
+consecutive ports run independent races. The protocol (see :mod:`lkbench.scr.protocol`):
 a client identifies (``SCR(init ...)``, answered ``***identified***``), then gets a
 state and answers an action every step; ``meta 1`` ends the episode. An episode also
 ends when the termination scheme or the step limit ends it, or when the client has
@@ -36,7 +36,6 @@ import numpy as np
 
 from lkbench.core.errors import InputError
 from lkbench.scr.protocol import (
-    CLIENT_ID,
     IDENTIFIED,
     RESTART,
     SHUTDOWN,
@@ -51,7 +50,7 @@ from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.sensors import SCRState
 from lkbench.world.spec import DEFAULT_BEAMS_DEG
 
-log = logging.getLogger("lkbench.task.sensors.server")
+log = logging.getLogger(__name__)
 #: How often a waiting server looks at its stop flag (seconds).
 _POLL_S = 0.5
 #: The receive buffer: the largest UDP datagram, so that nothing is cut unseen.
@@ -78,7 +77,8 @@ class ServerConfig:
     """Silence (seconds) after which a racing client counts as gone."""
     seed: int = 0
     """Episode k is reset with seed + k: the same client sees the same races."""
-    client_id: str = CLIENT_ID
+    client_id: str | None = None
+    """The id a client must identify with; None: any that starts with SCR (TORCS)."""
 
 
 @dataclass(frozen=True)
@@ -100,20 +100,24 @@ class SCRServer:
         fails."""
         self.config = config
         self._env: LaneKeepingEnv | None = None
-        # One reset now: the first one loads the ray-casting kernel and starts the
-        # simulator (about a second), which a client waiting for its first state after
-        # ***identified*** would take for a lost server.
-        warm = self._env_for(DEFAULT_BEAMS_DEG)
-        warm.reset(seed=config.seed)
+        # Bound first: a client started with the server queues its identifications in
+        # the socket from the first moment, and the first one is answered.
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._socket.bind((config.host, config.port))
         except OSError as err:
             self._socket.close()
-            warm.close()
             raise InputError(
                 f"cannot listen on udp://{config.host}:{config.port}: {err.strerror or err}"
             ) from None
+        # Then one reset: the first one loads the ray-casting kernel and starts the
+        # simulator (about a second), which a client waiting for its first state after
+        # ***identified*** would take for a lost server.
+        try:
+            self._env_for(DEFAULT_BEAMS_DEG).reset(seed=config.seed)
+        except BaseException:
+            self._socket.close()
+            raise
         self._client: Address | None = None
         self.stopped = False
         self.ends: list[EpisodeEnd] = []
@@ -170,20 +174,20 @@ class SCRServer:
                 continue
             datagram, sender = received
             try:
-                beams = parse_init(decode(datagram), self.config.client_id)
+                identification = parse_init(decode(datagram), self.config.client_id)
             except ProtocolError as err:
                 log.warning("%s:%d: refused identification: %s", *sender, err)
                 continue
-            if beams is None:
+            if identification is None:
                 log.warning(
                     "%s:%d: ignored a message before identification (expected %s(init ...))",
                     *sender,
-                    self.config.client_id,
+                    self.config.client_id or "SCR...",
                 )
                 continue
-            log.info("%s:%d identified", *sender)
+            log.info("%s:%d identified as %s", *sender, identification.client_id)
             self._socket.sendto(IDENTIFIED, sender)
-            return sender, beams
+            return sender, identification.beams
         return None
 
     # --- racing ---------------------------------------------------------------------
@@ -238,14 +242,14 @@ class SCRServer:
         return EpisodeEnd(episode, "stopped", steps)
 
     def _action_of(self, datagram: bytes, state: SCRState) -> Action | None:
-        """The client's action, or None after logging why not (the state is sent again:
-        a lockstep client waits for one; an identification is answered again: its
-        ``***identified***`` may have been lost)."""
+        """The client's action, or None after logging why not (a bad message: the state
+        is sent again, a lockstep client waits for one). An identification is answered
+        with ``***identified***`` alone: its first answer may have been late, and a
+        second state would keep a lockstep client one step behind for the episode."""
         try:
             text = decode(datagram)
             if parse_init(text, self.config.client_id) is not None:
                 self._send(IDENTIFIED)
-                self._send(format_state(state))
                 return None
             action = parse_action(text)
         except ProtocolError as err:

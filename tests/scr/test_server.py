@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import logging
 import re
 import signal
@@ -115,16 +116,35 @@ def test_malformed_actions_are_protocol_errors(text):
 
 
 def test_identification_defaults_and_checks_the_19_angles():
-    assert parse_init("SCR") == DEFAULT_BEAMS_DEG
-    assert parse_init("SCR(init)") == DEFAULT_BEAMS_DEG
+    assert parse_init("SCR").beams == DEFAULT_BEAMS_DEG
+    assert parse_init("SCR(init)").beams == DEFAULT_BEAMS_DEG
     angles = tuple(float(a) for a in range(-45, 50, 5))
-    assert parse_init("SCR(init " + " ".join(map(str, angles)) + ")") == angles
+    assert parse_init("SCR(init " + " ".join(map(str, angles)) + ")").beams == angles
     assert parse_init("(steer 0)") is None
-    assert parse_init("championship2011(init 0)") is None  # another id
+    assert parse_init("championship2011(init 0)") is None  # not an SCR id
     with pytest.raises(ProtocolError, match="19 rangefinders"):
         parse_init("SCR(init 0 10 20)")
     with pytest.raises(ProtocolError, match="outside"):
         parse_init("SCR(init " + " ".join(["500"] * 19) + ")")
+
+
+@pytest.mark.parametrize(
+    ("datagram", "client_id"),
+    [
+        (b"SCR-3001(init " + b" ".join([b"-90.0"] * 19) + b")", "SCR-3001"),  # pytocl's
+        (b"SCRbot(init -90 -75 -60 -45 -30 -20 -15 -10 -5 0 5 10 15 20 30 45 60 75 90)",
+         "SCRbot"),  # snakeoil's --id SCRbot
+        (b"SCR(init -90.5 -80 -70 -60 -50 -40 -30 -20 -10 0 10 20 30 40 50 60 70 80 90)\0",
+         "SCR"),  # float angles, a C client's terminating NUL
+    ],
+)  # fmt: skip
+def test_any_id_that_starts_with_scr_identifies_as_in_torcs(datagram, client_id):
+    """TORCS's server compares the first three characters of the identification."""
+    identification = parse_init(decode(datagram))
+    assert identification is not None and identification.client_id == client_id
+    assert len(identification.beams) == 19
+    assert parse_init(decode(datagram), client_id) == identification  # --id
+    assert parse_init(decode(datagram), "SCRother") is None  # --id of another client
 
 
 def test_oversized_and_non_ascii_datagrams_are_protocol_errors():
@@ -188,6 +208,24 @@ def _state(datagram: bytes) -> SCRState:
 
 
 @pytest.mark.slow
+def test_a_repeated_identification_does_not_put_lockstep_one_step_behind(serving):
+    """A client whose ***identified*** came late sends its init again: it is answered
+    with ***identified*** alone, and every action is answered by the state it caused."""
+    sock = _raw_client(serving.port)
+    first = _identify(sock)
+    sock.send(b"SCR(init)")  # again, as a client that did not see the answer in time
+    assert sock.recv(65536) == IDENTIFIED
+    distances = [first.distRaced]
+    for _ in range(5):
+        sock.send(b"(accel 1)(steer 0)")
+        distances.append(_state(sock.recv(65536)).distRaced)
+    assert all(b > a for a, b in itertools.pairwise(distances))
+    sock.settimeout(0.3)
+    with pytest.raises(TimeoutError):  # no state left over: the client is not behind
+        sock.recv(65536)
+
+
+@pytest.mark.slow
 def test_a_client_s_own_beam_angles_read_as_an_env_built_with_them(serving):
     sock = _raw_client(serving.port)
     angles = " ".join(f"{a:g}" for a in SIMPLE_DRIVER_BEAMS_DEG)
@@ -205,7 +243,7 @@ def test_a_client_s_own_beam_angles_read_as_an_env_built_with_them(serving):
 def test_a_client_that_sends_garbage_before_identifying_is_still_served(serving, caplog):
     sock = _raw_client(serving.port)
     garbage = [b"\xff\xfe\x00", b"x" * 65_000, b"(steer 0)", b"SCR(init 1 2 3)", b"hello"]
-    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+    with caplog.at_level(logging.WARNING, logger="lkbench.scr.server"):
         for datagram in garbage:
             sock.send(datagram)
         state = _identify(sock)
@@ -219,7 +257,7 @@ def test_bad_messages_in_a_race_get_the_state_again_and_the_race_goes_on(serving
     sock = _raw_client(serving.port)
     first = _identify(sock)
     bad = [b"(steer", b"(steer nan)", b"(wings 1)", b"\x80\x81", b"y" * 65_000, b"(accel 1 2)"]
-    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+    with caplog.at_level(logging.WARNING, logger="lkbench.scr.server"):
         for datagram in bad:
             sock.send(datagram)
             again = _state(sock.recv(65536))
@@ -237,7 +275,7 @@ def test_a_second_address_is_refused_while_a_client_races(serving, caplog):
     _identify(sock)
     intruder = _raw_client(serving.port)
     intruder.settimeout(0.5)
-    with caplog.at_level(logging.WARNING, logger="lkbench.task.sensors.server"):
+    with caplog.at_level(logging.WARNING, logger="lkbench.scr.server"):
         intruder.send(b"SCR(init)")
         intruder.send(format_action(0.0, 1.0, 0.0))
         with pytest.raises(TimeoutError):
