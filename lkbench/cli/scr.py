@@ -37,6 +37,14 @@ def scr_server(
         float, typer.Option(min=0.01, help="Seconds of client silence that end an episode.")
     ] = 10.0,
     seed: Annotated[int, typer.Option(help="Episode k is reset with seed + k.")] = 0,
+    episode_ends: Annotated[
+        str,
+        typer.Option(
+            help="server: the termination scheme and the step limit end episodes (the "
+            "last state is sent, ***restart*** answers the next message); client: only "
+            "the client's meta 1 and an explicit --max-steps do, as in TORCS."
+        ),
+    ] = "server",
     client_id: Annotated[
         str | None,
         typer.Option(
@@ -60,20 +68,21 @@ def scr_server(
     from lkbench.scr.server import SCRServer, ServerConfig
 
     logging.basicConfig(format="scr-server: %(message)s", level=logging.INFO, stream=sys.stderr)
-    config = ServerConfig(
-        scenario=scenario,
-        host=host,
-        port=port,
-        termination=termination,
-        max_steps=max_steps,
-        episodes=episodes,
-        noisy=noisy,
-        realtime=realtime,
-        timeout_s=timeout,
-        seed=seed,
-        client_id=client_id,
-    )
     with user_errors():
+        config = ServerConfig(
+            scenario=scenario,
+            host=host,
+            port=port,
+            termination=termination,
+            max_steps=max_steps,
+            episodes=episodes,
+            noisy=noisy,
+            realtime=realtime,
+            timeout_s=timeout,
+            seed=seed,
+            client_id=client_id,
+            episode_ends=episode_ends,
+        )
         server = SCRServer(config)
     where = "{}:{}".format(*server.address)
     mode = "realtime" if realtime else "lockstep"

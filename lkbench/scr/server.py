@@ -51,6 +51,10 @@ from lkbench.task.sensors import SCRState
 from lkbench.world.spec import DEFAULT_BEAMS_DEG
 
 log = logging.getLogger(__name__)
+#: Who ends an episode (``ServerConfig.episode_ends``).
+EPISODE_ENDS = ("server", "client")
+#: The step limit of an episode only the client ends (no --max-steps): never reached.
+UNLIMITED_STEPS = 10**12
 #: How often a waiting server looks at its stop flag (seconds).
 _POLL_S = 0.5
 #: The receive buffer: the largest UDP datagram, so that nothing is cut unseen.
@@ -79,6 +83,17 @@ class ServerConfig:
     """Episode k is reset with seed + k: the same client sees the same races."""
     client_id: str | None = None
     """The id a client must identify with; None: any that starts with SCR (TORCS)."""
+    episode_ends: str = "server"
+    """``server``: the termination scheme and the step limit end an episode (its last
+    state is sent, ``***restart***`` answers the client's next message); ``client``:
+    only the client's ``meta 1`` does, and ``--max-steps`` if given (as TORCS, for
+    clients that run their own termination checks)."""
+
+    def __post_init__(self) -> None:
+        if self.episode_ends not in EPISODE_ENDS:
+            raise InputError(
+                f"episode ends: {' or '.join(EPISODE_ENDS)}, not {self.episode_ends!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -210,6 +225,7 @@ class SCRServer:
                 ended, state = self._step(env, last_action)
                 steps += 1
                 if ended:
+                    self._await_next_message()
                     return EpisodeEnd(episode, ended, steps)
                 continue
             if now - heard >= self.config.timeout_s:
@@ -238,8 +254,23 @@ class SCRServer:
             ended, state = self._step(env, action)
             steps += 1
             if ended:
+                self._await_next_message()
                 return EpisodeEnd(episode, ended, steps)
         return EpisodeEnd(episode, "stopped", steps)
+
+    def _await_next_message(self) -> None:
+        """After the state that ended the episode, the client's next message (its
+        action for that state, or its own ``meta 1``): ``***restart***`` then comes with
+        that exchange, as TORCS's does, and the client's own termination checks have run
+        on the state that caused the end. A client silent for the timeout: nothing."""
+        deadline = time.monotonic() + self.config.timeout_s
+        while not self.stopped:
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                return
+            received = self._receive(left)
+            if received is not None and received[1] == self._client:
+                return
 
     def _action_of(self, datagram: bytes, state: SCRState) -> Action | None:
         """The client's action, or None after logging why not (a bad message: the state
@@ -262,14 +293,16 @@ class SCRServer:
         return action
 
     def _step(self, env: LaneKeepingEnv, action: Action) -> tuple[str | None, SCRState]:
-        """Step the env; the episode's end cause (None while it goes on) and the state,
-        which is sent to the client unless the episode ended."""
+        """Step the env and send the state, the last one of an episode too (TORCS sends
+        every state: a client's own checks must see the car horizontal or off the
+        track); the episode's end cause, None while it goes on (in ``client`` mode the
+        scheme's ends are the client's to see, and only the step limit ends it)."""
         controls = np.array([action.steer, action.accel, action.brake], dtype=np.float32)
         _obs, _reward, terminated, truncated, info = env.step(controls)
         state = info["scr"]
-        if terminated or truncated:
-            return info["termination"], state
         self._send(format_state(state))
+        if truncated or (terminated and self.config.episode_ends == "server"):
+            return info["termination"], state
         return None, state
 
     def _send(self, message: bytes) -> None:
@@ -285,10 +318,11 @@ class SCRServer:
         that the first state follows the identification at once (a SUMO start costs
         about a second, and the manual's clients wait one)."""
         if self._env is None:
+            client_ends = self.config.episode_ends == "client"
             self._env = LaneKeepingEnv(
                 self.config.scenario,
                 termination=self.config.termination,
-                max_steps=self.config.max_steps,
+                max_steps=self.config.max_steps or (UNLIMITED_STEPS if client_ends else None),
                 noisy=self.config.noisy,
                 beams_deg=beams,
             )

@@ -10,6 +10,7 @@ import socket
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from lkbench.agents.scripted import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
+from lkbench.core.errors import InputError
 from lkbench.scr.client import SCRClient, drive
 from lkbench.scr.protocol import (
     IDENTIFIED,
@@ -385,7 +387,9 @@ def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp(start_se
     assert first.steps == 400 and first.end == "restart"  # meta 1 after 400 steps
     assert first.distance_raced > length  # a lap and more...
     assert first.max_abs_track_pos < 1.0  # ...without leaving the road
-    assert second.steps == 450 and second.end == "shutdown"  # --max-steps, last episode
+    # --max-steps, last episode: the client saw the 450th step's state too, and its answer
+    # got ***shutdown***
+    assert second.steps == 451 and second.end == "shutdown"
     assert "episode 0 ended: meta after 400 steps" in err
     assert "episode 1 ended: time-limit after 450 steps" in err
 
@@ -398,7 +402,7 @@ def test_a_sumo_scenario_is_served_too(start_server):
         (episode,) = drive(client, lambda state: driver.act(None, state))
     server.communicate(timeout=30)
     assert server.returncode == 0
-    assert episode.steps == 50 and episode.distance_raced > 0 and episode.end == "shutdown"
+    assert episode.steps == 51 and episode.distance_raced > 0 and episode.end == "shutdown"
 
 
 @pytest.mark.slow
@@ -444,5 +448,71 @@ def test_a_torcs_era_client_with_its_own_parser_drives_unchanged(start_server):
     episodes = re.findall(
         r"episode (\d): (\d+) steps, (\d+) m, max \|trackPos\| ([\d.]+)", client.stdout
     )
-    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "450")], client.stdout
+    # the second episode's 450 steps and the state of its last: 451 answered
+    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "451")], client.stdout
     assert float(episodes[0][2]) > length and float(episodes[0][3]) < 1.0
+
+
+# --- episode ends as TORCS clients see them ------------------------------------------
+
+
+def _race_until_restart(sock: socket.socket, action: bytes, limit: int = 2000) -> list[SCRState]:
+    """What a snakeoil-style client sees: every state, answered with ``action``,
+    until a control string comes instead of a state (snakeoil stops there and keeps
+    its last state, so an end it never got the state of is an end it never sees)."""
+    states = [_identify(sock)]
+    for _ in range(limit):
+        sock.send(action)
+        reply = sock.recv(65536)
+        if reply in (RESTART, SHUTDOWN):
+            return states
+        states.append(_state(reply))
+    raise AssertionError("no restart")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"max_steps": 100}], indirect=True)
+def test_the_client_sees_the_state_of_the_step_limit_then_the_restart(serving):
+    states = _race_until_restart(_raw_client(serving.port), b"(accel 0.5)(steer 0)")
+    assert len(states) == 101  # the reset's and every one of the 100 steps'
+    # every state a new one (none frozen): the clock advances 0.2 s a step
+    assert all(b.curLapTime > a.curLapTime for a, b in itertools.pairwise(states[1:]))
+    assert serving.server.ends[0].cause == "time-limit" and serving.server.ends[0].steps == 100
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"termination": "out-of-track"}], indirect=True)
+def test_the_client_sees_the_car_off_the_track_before_the_restart(serving):
+    """gym_torcs's own out-of-track check needs the state that left the road."""
+    states = _race_until_restart(_raw_client(serving.port), b"(accel 1)(steer 1)")
+    assert abs(states[-1].trackPos) > 1.0  # the state that ended the episode
+    assert all(abs(s.trackPos) <= 1.0 for s in states[:-1])
+    assert serving.server.ends[0].cause == "out-of-track"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "serving", [{"termination": "out-of-track", "episode_ends": "client"}], indirect=True
+)
+def test_in_client_mode_only_the_client_ends_the_episode(serving):
+    """As TORCS: the car drives on off the road until the client's own check sends
+    meta 1."""
+    sock = _raw_client(serving.port)
+    _identify(sock)
+    off_road = 0
+    for _ in range(300):
+        sock.send(b"(accel 1)(steer 1)")
+        state = _state(sock.recv(65536))
+        off_road += abs(state.trackPos) > 1.0
+    assert off_road > 20  # many states past the edge, no restart
+    sock.send(b"(meta 1)")
+    assert sock.recv(65536) == RESTART
+    deadline = time.monotonic() + 5
+    while not serving.server.ends and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert serving.server.ends[0].cause == "meta"
+
+
+def test_episode_ends_is_checked():
+    with pytest.raises(InputError, match="episode ends"):
+        ServerConfig("racetrack", episode_ends="nobody")
