@@ -15,6 +15,7 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
+from lkbench._moved import install as install_moved_modules
 from lkbench.core.version import ENV_VERSION, __version__
 from lkbench.task.registration import env_id, register_envs
 
@@ -45,3 +46,4 @@ def __getattr__(name: str) -> Any:
 
 
 register_envs()
+install_moved_modules()

@@ -80,3 +80,13 @@ def test_the_cli_check_catches_a_loop_over_cells() -> None:
     tree = ast.parse("for cell in expand(suite):\n    run(cell)")
     loop = next(n for n in ast.walk(tree) if isinstance(n, ast.For))
     assert not _printing_loop(loop.iter)
+
+
+def test_the_old_flat_module_paths_still_import_with_a_warning():
+    import lkbench.task.env
+    from lkbench._moved import MOVED
+
+    with pytest.warns(DeprecationWarning, match="moved to lkbench.task.env"):
+        import lkbench.env
+    assert sys.modules["lkbench.env"] is lkbench.task.env
+    assert set(MOVED.values()) <= set(layers.graph())  # every target exists
