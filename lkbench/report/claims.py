@@ -24,6 +24,7 @@ least one lap (a car standing still never moves its wheel).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections import defaultdict
 from collections.abc import Callable
@@ -233,6 +234,18 @@ def evaluate_claims(runs: list[Run]) -> list[ClaimResult]:
     results += [scheme_order(runs, a) for a in paper_algos]
     results += [keeps_the_lane(runs, a) for a in paper_algos]
     return results
+
+
+def withheld_while_partial(
+    results: list[ClaimResult], finished: int, cells: int
+) -> list[ClaimResult]:
+    """The claims of a suite with ``finished`` of its ``cells`` done: measured as far as
+    they go, but with no verdict until the suite is complete (a verdict on the cells
+    that happened to finish first speaks for no definition of the suite)."""
+    if finished >= cells:
+        return results
+    partial = f"partial: {finished} of {cells} cells"
+    return [dataclasses.replace(c, verdict=partial) for c in results]
 
 
 def markdown_claims(results: list[ClaimResult]) -> str:

@@ -15,7 +15,12 @@ from pathlib import Path
 from typing import Any
 
 from lkbench.core.jsonio import write_atomic
-from lkbench.report.claims import ClaimResult, evaluate_claims, markdown_claims
+from lkbench.report.claims import (
+    ClaimResult,
+    evaluate_claims,
+    markdown_claims,
+    withheld_while_partial,
+)
 from lkbench.report.figures import convergence_figure, learning_figure, paths_figure
 from lkbench.report.leaderboard import (
     SuiteResults,
@@ -101,6 +106,11 @@ def suite_figures(suite: SuiteResults, rows: list[dict[str, Any]], out: Path) ->
     return figures
 
 
+def claims_of(suite: SuiteResults) -> list[ClaimResult]:
+    """The suite's claims; no verdicts while it is partial."""
+    return withheld_while_partial(evaluate_claims(suite.runs), len(suite.runs), suite.cells)
+
+
 def write_figures(results: Path, out: Path) -> list[Path]:
     """``lkbench plot figures``: every suite's figures, from its cells only."""
     out.mkdir(parents=True, exist_ok=True)
@@ -118,8 +128,8 @@ def suite_claims(
     out = []
     for directory in suite_directories(results):
         if only is None or directory.name == only:
-            runs = load_suite_results(directory).runs
-            out.append((directory.name, len(runs), evaluate_claims(runs)))
+            suite = load_suite_results(directory)
+            out.append((directory.name, len(suite.runs), claims_of(suite)))
     return out
 
 
@@ -132,7 +142,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         if not suite.runs:
             continue
         rows = aggregate(suite.runs) + reference_rows(suite)
-        claims = evaluate_claims(suite.runs)
+        claims = claims_of(suite)
         figures = suite_figures(suite, rows, out)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
         write_atomic(out / f"{suite.name}.md", markdown(suite, rows, claims, figures).encode())

@@ -28,7 +28,7 @@ from lkbench.report.leaderboard import (
     load_suite_results,
     reference_rows,
 )
-from lkbench.report.publish import write_leaderboards
+from lkbench.report.publish import claims_of, write_leaderboards
 from lkbench.testing import invoke
 
 DATA = Path(__file__).parent.parent / "data"
@@ -295,3 +295,17 @@ def test_plot_commands_draw_pngs(tmp_path):
     figures = invoke("plot", "figures", "--results", str(FIXTURE), "--out", str(tmp_path / "f"))
     assert figures.returncode == 0, figures.stderr
     assert (tmp_path / "f" / "smoke-convergence.png").is_file()
+
+
+def test_a_partial_suite_s_claims_give_no_verdict(tmp_path):
+    """Claims are measured on a partial suite, but its verdict waits for the rest."""
+    copy = tmp_path / "results"
+    shutil.copytree(FIXTURE, copy)
+    record = next(p for p in sorted((copy / "smoke").glob("*/record.json")) if "ref-" not in str(p))
+    record.unlink()
+    suite = load_suite_results(copy / "smoke")
+    assert len(suite.runs) == suite.cells - 1
+    claims = claims_of(suite)
+    assert claims and {c.verdict for c in claims} == {f"partial: {suite.cells - 1} of 8 cells"}
+    complete = claims_of(load_suite_results(FIXTURE / "smoke"))
+    assert all(not c.verdict.startswith("partial") for c in complete)
