@@ -165,8 +165,8 @@ def integrate(
         share = p[P_DRIVE_FRONT]
         rim = radius * abs(share * wf + (1.0 - share) * wr)
         thrust = accel * m * min(p[P_MAX_ACCEL], p[P_POWER] / max(rim, 1e-3))
-        drive_front = thrust * radius * p[P_DRIVE_FRONT]
-        drive_rear = thrust * radius * (1.0 - p[P_DRIVE_FRONT])
+        drive_front = thrust * radius * share
+        drive_rear = thrust * radius * (1.0 - share)
         brake_torque = brake * m * p[P_MAX_BRAKE] * radius
         brake_front = brake_torque * p[P_BRAKE_FRONT]
         brake_rear = brake_torque - brake_front
@@ -179,16 +179,16 @@ def integrate(
         # Axle loads with the longitudinal load transfer of the last substep.
         fz_f = max(0.0, m * (G * lr - hcg * ax) / wheelbase)
         fz_r = max(0.0, m * (G * lf + hcg * ax) / wheelbase)
-        # Contact-patch velocities in each wheel's frame.
+        # Contact-patch velocities in each wheel's frame: along (u) and across (lat).
         vyf = vy + lf * r
         uf = vx * cd + vyf * sd
-        wf_lat = -vx * sd + vyf * cd
+        lat_f = -vx * sd + vyf * cd
         ur = vx
-        wr_lat = vy - lr * r
+        lat_r = vy - lr * r
         mu_f = mu * load_factor(fz_f, static_f, p[P_LOAD_MIN], p[P_LOAD_MAX])
         mu_r = mu * load_factor(fz_r, static_r, p[P_LOAD_MIN], p[P_LOAD_MAX])
-        wf, fxf_w, fyf_w = _spin(wf, drive_front, brake_front, uf, wf_lat, fz_f, mu_f, h, p)
-        wr, fxr, fyr = _spin(wr, drive_rear, brake_rear, ur, wr_lat, fz_r, mu_r, h, p)
+        wf, fxf_w, fyf_w = _spin(wf, drive_front, brake_front, uf, lat_f, fz_f, mu_f, h, p)
+        wr, fxr, fyr = _spin(wr, drive_rear, brake_rear, ur, lat_r, fz_r, mu_r, h, p)
         fxf = fxf_w * cd - fyf_w * sd
         fyf = fxf_w * sd + fyf_w * cd
         fx_total = fxf + fxr - resist
@@ -197,9 +197,9 @@ def integrate(
         dvy = (fyf + fyr) / m - vx * r
         dr = (lf * fyf - lr * fyr) / iz
         vx_d, vy_d, r_d = vx + h * dvx, vy + h * dvy, r + h * dr
-        # The kinematic bicycle at the centre of gravity, for low speeds: the
-        # longitudinal force of the tyres under the friction limit, no slip.
-        # (by the total speed: a car sliding sideways is not slow)
+        # The kinematic bicycle at the centre of gravity, for low speeds (by the total
+        # speed: a car sliding sideways is not slow): the longitudinal force of the
+        # tyres under the friction limit, no slip.
         weight = (math.hypot(vx, vy) - p[P_BLEND_LO]) / (p[P_BLEND_HI] - p[P_BLEND_LO])
         if weight < 1.0:
             weight = max(0.0, weight)
