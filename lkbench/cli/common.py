@@ -10,7 +10,14 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 from lkbench.core.errors import InputError, ProblemsError
 from lkbench.task.termination import TERMINATIONS
@@ -77,6 +84,7 @@ def progress(fields: str = "laps {task.fields[laps]}") -> Progress:
         MofNCompleteColumn(),
         TextColumn(fields),
         TimeElapsedColumn(),
+        TimeRemainingColumn(),
         console=errors,
         transient=True,
     )

@@ -8,10 +8,12 @@ and lap length of a track it compiles: :func:`lkbench.backends.track_facts`).
 
 from __future__ import annotations
 
+import math
+
 from lkbench.backends import track_facts
 from lkbench.core.errors import Problem
 from lkbench.world.dynamics import VehicleModel
-from lkbench.world.segments import axis_length, closing_gap, smallest_radius
+from lkbench.world.segments import axis_length, closing_gap, smallest_radius, trace
 from lkbench.world.spec import (
     FEATURE_SET_NAMES,
     HighwayRoadTrack,
@@ -126,14 +128,18 @@ def _check_segments(track: SegmentTrack, file: str, lines: dict[str, int]) -> li
                 )
             )
     gap_m, gap_deg = closing_gap(track.segments)
+    end = trace(track.segments)[-1]
+    turn = math.degrees((end.heading + math.pi) % (2 * math.pi) - math.pi)
     if gap_m > CLOSING_TOLERANCE_M or gap_deg > CLOSING_TOLERANCE_DEG:
         problems.append(
             Problem(
                 file,
                 lines.get("track", 0),
                 f"the track does not close: the last segment ends {gap_m:.2f} m and "
-                f"{gap_deg:.2f} degrees from the start (tolerance "
-                f"{CLOSING_TOLERANCE_M} m, {CLOSING_TOLERANCE_DEG} degree)",
+                f"{gap_deg:.2f} degrees from the start (at dx {end.x:+.2f} m, dy "
+                f"{end.y:+.2f} m, heading {turn:+.2f} degrees from the start, which is at "
+                f"the origin heading +x; tolerance {CLOSING_TOLERANCE_M} m, "
+                f"{CLOSING_TOLERANCE_DEG} degree)",
             )
         )
     return problems

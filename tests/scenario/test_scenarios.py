@@ -26,7 +26,10 @@ EXPECTED = {
         (8, "policyFrequency 4 must divide simulationFrequency 15"),
     ],
     "bad-values.xml": [(2, "version"), (2, "Bad Name"), (2, "carla"), (6, "-5")],
-    "not-closed.xml": [(4, "does not close: the last segment ends 7.39 m and 5.00 degrees")],
+    "not-closed.xml": [
+        (4, "does not close: the last segment ends 7.39 m and 5.00 degrees"),
+        (4, "at dx +7.39 m, dy +0.11 m, heading -5.00 degrees"),  # which way to fix it
+    ],
     "tight-radius.xml": [(6, "radius 7 m is too tight"), (8, "use a radius of at least 10 m")],
     "step-limit.xml": [(6, "maxSteps 200 (40 s at 5 Hz) cannot allow learnedLaps 10 of 581 m")],
     "missing-sumo-files.xml": [
