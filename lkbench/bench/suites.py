@@ -2,29 +2,9 @@
 
 A suite is data, like the hyperparameter files: ``lkbench/suites/<name>.yml`` for the
 bundled ones (the suites a user runs), ``experiments/<name>.yml`` of a clone for the
-tuning suites, any path for a user's. Keys (every other key is an error naming the
-file and line):
-
-``description``      one line for ``lkbench suites``
-``algorithms``       list of algorithm names (``lkbench train --algo``)
-``terminations``     list of termination schemes
-``scenarios``        list of bundled scenario names or scenario files (relative to the suite)
-``seeds``            list of training seeds (results: held-out seeds, 100 and up)
-``reward``           reward name, or a list of them (a grid dimension, for reward
-                     sweeps); default: the env's default
-``steps``            mapping algorithm -> training budget in env steps (default: its YAML)
-``hyperparameters``  mapping algorithm -> overrides, as ``--hp`` (optional), or a list
-                     of override sets: one cell per set (a grid dimension of that
-                     algorithm, for hyperparameter sweeps)
-``max_episode_steps`` training and evaluation episode cap (default: the scenario's)
-``learned_laps``     laps in one training episode that count as learned (default: scenario's)
-``eval_episodes``    evaluation episodes per cell (default 3)
-``stop_when_learned`` true: a cell's training ends with its first episode of the learned
-                     laps, and the evaluation drives the policy of that moment (default
-                     false: it trains its whole budget). The schedules follow the
-                     budget and training is deterministic, so the convergence columns
-                     are the whole-budget run's; the evaluated policy and the wall time
-                     differ.
+tuning suites, any path for a user's. Its keys, their types and defaults, with an
+example of each feature: ``docs/suite-format.md`` (its examples are tested). Every
+other key is an error naming the file and line; all problems are reported at once.
 
 The grid is the product algorithms x terminations x scenarios x seeds (x rewards, x
 each algorithm's override sets).

@@ -421,3 +421,22 @@ def test_atomic_writes_leave_the_old_file_when_a_write_fails(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["r.json"]  # no temporary left
     write_json(path, {"nan": float("nan"), "inf": float("inf")})
     assert read_json(path) == {"inf": None, "nan": None}
+
+
+def _suite_format_examples() -> list[str]:
+    page = (Path(__file__).parents[2] / "docs" / "suite-format.md").read_text()
+    return [block.split("```")[0] for block in page.split("```yaml\n")[1:]]
+
+
+@pytest.mark.parametrize("example", _suite_format_examples())
+def test_every_example_of_the_suite_format_page_loads_and_expands(example, tmp_path):
+    """What the format page shows is what the harness accepts."""
+    suite = load_suite(_write(tmp_path / "example.yml", example))
+    assert len(expand(suite)) == suite.size > 0
+
+
+def test_the_suite_format_page_documents_every_key():
+    from lkbench.bench.suites import _KNOWN
+
+    page = (Path(__file__).parents[2] / "docs" / "suite-format.md").read_text()
+    assert all(f"| `{key}` |" in page for key in _KNOWN), sorted(_KNOWN)
