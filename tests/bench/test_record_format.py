@@ -1,0 +1,54 @@
+"""Every committed record has the shape docs/record-format.md documents."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+RECORDS = sorted(ROOT.glob("results/*/*/record.json")) + sorted(
+    ROOT.glob("tests/data/results-smoke/*/*/record.json")
+)
+TOP = {"cell_id", "cell", "eval", "wall_time_s", "run"}
+OPTIONAL_TOP = {"summary", "reused_from"}
+TRAINING_CELL = {
+    "suite", "algo", "scenario", "termination", "seed", "steps", "reward",
+    "max_episode_steps", "learned_laps", "eval_episodes", "hp", "identity", "cell_id",
+}  # fmt: skip
+REFERENCE_CELL = {
+    "kind", "driver", "scenario", "termination", "seed", "steps", "max_episode_steps",
+    "eval_episodes", "suite", "identity", "cell_id",
+}  # fmt: skip
+SUMMARY = {
+    "algo", "scenario", "termination", "seed", "steps", "episodes", "learned_laps",
+    "converged_episode", "converged_step", "best_laps", "wall_time_s", "steps_per_s", "model",
+}  # fmt: skip
+EPISODE = {
+    "laps", "steps", "distance_m", "return", "cause", "last_lap_time_s", "mean_abs_track_pos",
+    "off_track_share", "collisions", "collisions_per_km", "steer_rate_straight",
+    "steer_rate_curve", "learned",
+}  # fmt: skip
+
+
+def test_there_are_records_to_check():
+    assert len(RECORDS) > 100
+
+
+@pytest.mark.parametrize("path", RECORDS, ids=lambda p: f"{p.parent.parent.name}/{p.parent.name}")
+def test_a_record_has_the_documented_shape(path: Path):
+    record = json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(c))
+    assert TOP <= set(record) <= TOP | OPTIONAL_TOP
+    assert record["cell_id"] == path.parent.name == record["cell"]["cell_id"]
+    cell = record["cell"]
+    if cell.get("kind") == "reference":
+        assert set(cell) == REFERENCE_CELL and "summary" not in record
+        assert record["cell_id"].startswith("ref-")
+    else:
+        assert TRAINING_CELL <= set(cell) <= TRAINING_CELL | {"stop_when_learned"}
+        assert SUMMARY <= set(record["summary"]) <= SUMMARY | {"steps_trained"}
+    assert set(record["eval"]) == {"mean", "per_episode"}
+    assert len(record["eval"]["per_episode"]) == cell["eval_episodes"]
+    assert all(set(e) == EPISODE for e in record["eval"]["per_episode"])
+    assert {"git_commit", "versions", "machine", "command"} <= set(record["run"])
