@@ -440,3 +440,17 @@ def test_the_suite_format_page_documents_every_key():
 
     page = (Path(__file__).parents[2] / "docs" / "suite-format.md").read_text()
     assert all(f"| `{key}` |" in page for key in _KNOWN), sorted(_KNOWN)
+
+
+def test_tuning_suites_are_experiments_listed_with_all_and_found_by_name():
+    """The wheel ships the suites a user runs; a clone's experiments/ has the tuning
+    history, still runnable by name (lkbench bench --suite tune-reward)."""
+    from lkbench.testing import invoke
+
+    assert "tune-reward" not in bundled_suites()
+    assert "tune-reward" in bundled_suites(include_experiments=True)
+    assert load_suite("tune-reward").source.endswith("experiments/tune-reward.yml")
+    assert not list(suites_dir().glob("tune-*.yml"))
+    listed, everything = invoke("suites"), invoke("suites", "--all")
+    assert listed.returncode == everything.returncode == 0
+    assert "tune-reward" not in listed.stdout and "tune-reward" in everything.stdout
