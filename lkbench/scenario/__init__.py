@@ -20,7 +20,7 @@ from lkbench.core.errors import Problem, ProblemsError, ScenarioError
 from lkbench.core.paths import bundled_names as _names_in
 from lkbench.core.paths import resolve_input
 from lkbench.scenario.checks import check_meaning
-from lkbench.scenario.xml import MAX_FILE_BYTES, read_document, save, to_xml
+from lkbench.scenario.xml import MAX_FILE_BYTES, InvalidScenario, read_document, save, to_xml
 from lkbench.world.spec import (
     DEFAULT_BEAMS_DEG,
     EgoStart,
@@ -84,13 +84,27 @@ def load(name_or_path: str | Path) -> Scenario:
     return parse(path.read_bytes(), str(path))
 
 
+def _meaning_of_invalid(scenario: Scenario, lines: dict[str, int]) -> list[Problem]:
+    """The checks of meaning of a Scenario built from an invalid file, or none where
+    the invalid values stop them (an unknown road has no lanes to count)."""
+    try:
+        return check_meaning(scenario, lines)
+    except (KeyError, ValueError, TypeError, AttributeError, IndexError):
+        return []
+
+
 def parse(data: bytes, file: str = "<string>", check: bool = True) -> Scenario:
     """A Scenario from the bytes of a scenario file named ``file`` (for messages).
 
     ``check=False`` skips the checks of meaning (closing, radii, step limit...), for
     tools that handle work-in-progress tracks; XSD validation always runs.
     """
-    scenario, lines = read_document(data, file)
+    try:
+        scenario, lines = read_document(data, file)
+    except InvalidScenario as err:  # the meaning's problems too, where they can be told
+        if check and err.partial is not None:
+            raise ScenarioError(err.problems + _meaning_of_invalid(*err.partial)) from None
+        raise
     if check:
         problems = check_meaning(scenario, lines)
         if problems:

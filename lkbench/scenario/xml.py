@@ -35,12 +35,37 @@ from lkbench.world.spec import (
 MAX_FILE_BYTES = 1 << 20
 
 
+class InvalidScenario(ScenarioError):
+    """A well-formed file the XSD refuses; ``partial`` is the Scenario (and element
+    lines) that its valid parts still make, when they make one, so that the checks of
+    meaning can report their problems too: all the problems of a file at once."""
+
+    def __init__(
+        self, problems: list[Problem], partial: tuple[Scenario, dict[str, int]] | None
+    ) -> None:
+        super().__init__(problems)
+        self.partial = partial
+
+
 def read_document(data: bytes, file: str) -> tuple[Scenario, dict[str, int]]:
     """The Scenario of a file's bytes and the line of each element (for messages);
-    ScenarioError on a file that is not well-formed or not valid against the XSD."""
-    root = _parse_and_validate(data, file)
+    ScenarioError on a file that is not well-formed, InvalidScenario on one that is not
+    valid against the XSD."""
+    root, invalid = _parse_and_validate(data, file)
+    if invalid:
+        raise InvalidScenario(invalid, _lenient_build(root, file))
     lines: dict[str, int] = {}
     return _build(root, file, lines), lines
+
+
+def _lenient_build(root: etree._Element, file: str) -> tuple[Scenario, dict[str, int]] | None:
+    """The Scenario of an invalid document when what it needs is there and well typed
+    (an unknown element, say, is only ignored); None when it is not."""
+    lines: dict[str, int] = {}
+    try:
+        return _build(root, file, lines), lines
+    except (KeyError, ValueError, TypeError, AttributeError, IndexError):
+        return None
 
 
 def _schema_path() -> Path:
@@ -53,7 +78,9 @@ def _schema() -> etree.XMLSchema:
     return etree.XMLSchema(xsd, attribute_defaults=True)
 
 
-def _parse_and_validate(data: bytes, file: str) -> etree._Element:
+def _parse_and_validate(data: bytes, file: str) -> tuple[etree._Element, list[Problem]]:
+    """The document's root and what the XSD says is wrong with it (nothing: valid);
+    ScenarioError when it is not well-formed XML at all."""
     if len(data) > MAX_FILE_BYTES:
         raise ScenarioError([Problem(file, 0, f"more than {MAX_FILE_BYTES} bytes")])
     for marker in (b"<!DOCTYPE", b"<!ENTITY"):
@@ -71,8 +98,8 @@ def _parse_and_validate(data: bytes, file: str) -> etree._Element:
         ) from None
     schema = _schema()
     if not schema.validate(doc):
-        raise ScenarioError([Problem(file, e.line, e.message) for e in schema.error_log])
-    return doc.getroot()
+        return doc.getroot(), [Problem(file, e.line, e.message) for e in schema.error_log]
+    return doc.getroot(), []
 
 
 # --- XML -> Scenario (after validation: every attribute is there and well typed) -----

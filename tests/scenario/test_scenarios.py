@@ -47,6 +47,11 @@ EXPECTED = {
     "beams-count.xml": [(8, "SCR has 19 rangefinders, got 7 angles")],
     "beams-nan.xml": [(6, "angle 9 is nan: rangefinder angles must be finite")],
     "sumo-ego-lane.xml": [(6, "ego lane 2 does not exist: the road has lanes 0..1")],
+    # the schema's problem and the meaning's, together
+    "schema-and-meaning.xml": [
+        (11, "Element 'weather': This element is not expected"),
+        (4, "the track does not close"),
+    ],
 }
 
 
