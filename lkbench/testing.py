@@ -6,6 +6,7 @@ gymnasium env checker, a determinism check, and the centerline driver for laps.
 
 from __future__ import annotations
 
+import csv
 import math
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import numpy as np
 from lkbench.agents.scripted import make_policy, scripted_policy
 from lkbench.core.errors import InputError
 from lkbench.run.evaluation import EpisodeRecord, run_episode
+from lkbench.run.train import TrainConfig
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.world.track import Track
 
@@ -130,3 +132,36 @@ def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeRecord:
     if result.max_abs_track_pos > 1.0:
         raise AssertionError(f"{scenario}: the centerline driver left the track")
     return result
+
+
+#: Hyperparameters of tiny training runs (tests, smoke checks): SB3's replay algorithms
+#: start learning after 100 steps.
+TINY_HYPERPARAMETERS: dict[str, dict[str, int]] = {
+    "qlearn": {},
+    "dqn": {"learning_starts": 100},
+    "dqn-noreplay": {},
+    "ddac": {"learning_starts": 100},
+    "td3": {"learning_starts": 100},
+    "sac": {"learning_starts": 100},
+}
+
+
+def tiny_config(algo: str, out: Path, steps: int = 400, seed: int = 0) -> TrainConfig:
+    """A training run of a few hundred steps on racetrack, episodes of 120 steps and
+    one lap to learn: every code path of training, in seconds."""
+    return TrainConfig(
+        algo=algo,
+        scenario="racetrack",
+        out=out,
+        seed=seed,
+        steps=steps,
+        hp=TINY_HYPERPARAMETERS[algo],
+        max_episode_steps=120,
+        learned_laps=1,
+    )
+
+
+def episode_rows(run: Path) -> list[dict[str, str]]:
+    """A run's episodes.csv rows, without their wall times (what a rerun reproduces)."""
+    with (run / "episodes.csv").open() as f:
+        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(f)]
