@@ -96,7 +96,14 @@ def drive(
     elapsed = time.perf_counter() - start
     env.close()
     if video is not None and frames is not None:
-        write_video(frames, Path(video), env.metadata["render_fps"])
+        with progress("") as bar:
+            task = bar.add_task(f"writing {video}", total=len(frames))
+            write_video(
+                frames,
+                Path(video),
+                env.metadata["render_fps"],
+                on_frame=lambda k: bar.update(task, completed=k),
+            )
         console.print(f"video: {video} ({len(frames)} frames)")
     s = record.summary
     console.print(

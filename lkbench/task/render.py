@@ -11,7 +11,7 @@ episode).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -112,17 +112,38 @@ def check_video_path(path: Path) -> None:
         raise InputError(f"{path}: a video is {' or '.join(VIDEO_SUFFIXES)}, not {path.suffix!r}")
 
 
-def write_video(frames: Sequence[np.ndarray], path: Path, fps: float) -> Path:
-    """Write frames as an MP4 (H.264 through imageio-ffmpeg's bundled ffmpeg) or a GIF."""
-    import imageio.v2 as imageio
+#: Colours of a GIF frame: the frames are flat road, grass and a few lines.
+GIF_COLOURS = 64
 
+
+def write_video(
+    frames: Sequence[np.ndarray],
+    path: Path,
+    fps: float,
+    on_frame: Callable[[int], None] | None = None,
+) -> Path:
+    """Write frames as an MP4 (H.264 through imageio-ffmpeg's bundled ffmpeg) or a GIF
+    (Pillow's fast octree palette per frame: about half imageio's GIF time);
+    ``on_frame(k)`` hears each frame written (a progress bar)."""
     check_video_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    tick = on_frame or (lambda k: None)
     if path.suffix.lower() == ".gif":
-        imageio.mimsave(path, list(frames), duration=1000.0 / fps, loop=0)
-    else:
-        writer: Any
-        with imageio.get_writer(path, fps=fps, codec="libx264", macro_block_size=2) as writer:
-            for frame in frames:
-                writer.append_data(frame)
+        images = []
+        for k, frame in enumerate(frames, 1):
+            images.append(
+                Image.fromarray(frame).quantize(GIF_COLOURS, method=Image.Quantize.FASTOCTREE)
+            )
+            tick(k)
+        images[0].save(
+            path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0
+        )
+        return path
+    import imageio.v2 as imageio
+
+    writer: Any
+    with imageio.get_writer(path, fps=fps, codec="libx264", macro_block_size=2) as writer:
+        for k, frame in enumerate(frames, 1):
+            writer.append_data(frame)
+            tick(k)
     return path
