@@ -125,8 +125,11 @@ class CenterlineDriver:
         accel = max(0.0, min(1.0, 0.5 * error))
         brake = max(0.0, min(self._max_brake, -0.3 * error))
         if self._dynamic:
-            accel = min(accel, self._traction(state, speed))
-            brake = min(brake, self._braking(state, speed))
+            # Throttle and brake within what the curve leaves of the grip: braking moves
+            # load off the rear axle, and a rear that runs out of grip spins the car.
+            spare = self._spare_grip(state, speed)
+            accel = min(accel, self._traction(state, speed, spare))
+            brake = min(brake, min(self._max_brake, spare / p.max_brake))
         return np.array([steer, accel, brake], dtype=np.float32)
 
     def _spare_grip(self, state: SCRState, speed: float) -> float:
@@ -135,11 +138,6 @@ class CenterlineDriver:
         mu_g = self.params.grip * G
         lateral = speed * speed * abs(state.curvature)
         return math.sqrt(max(0.0, (LATERAL_MARGIN * mu_g) ** 2 - lateral * lateral))
-
-    def _braking(self, state: SCRState, speed: float) -> float:
-        """The most brake the tyres can take in this curve: braking moves load off the
-        rear axle, and a rear that runs out of grip spins the car."""
-        return min(self._max_brake, self._spare_grip(state, speed) / self.params.max_brake)
 
     def _pursuit(self, state: SCRState, speed: float, lane_target: float) -> float:
         """Pure pursuit (the dynamic model): the wheel angle of the circle through a
@@ -163,13 +161,13 @@ class CenterlineDriver:
         curvature = max(-cap, min(cap, 2.0 * math.sin(alpha) / distance))
         return math.atan(p.wheelbase * curvature) + self.slip_gain * slip
 
-    def _traction(self, state: SCRState, speed: float) -> float:
+    def _traction(self, state: SCRState, speed: float, spare: float) -> float:
         """The most throttle the rear tyres can put down: what the friction circle
         leaves beside the cornering force of this curve, cut while the rear wheels
         spin faster than the front ones."""
         p = self.params
         engine = min(p.max_accel, p.power_per_mass / max(speed, 1e-3))
-        limit = min(1.0, self._spare_grip(state, speed) / engine)
+        limit = min(1.0, spare / engine)
         front = 0.5 * (state.wheelSpinVel[0] + state.wheelSpinVel[1])
         rear = 0.5 * (state.wheelSpinVel[2] + state.wheelSpinVel[3])
         slip = (rear - front) / max(abs(front), 1.0)

@@ -28,7 +28,6 @@ from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRAdapter, SCRState
 from lkbench.task.termination import OUT_OF_TRACK, TIME_LIMIT
 from lkbench.task.termination import termination as termination_scheme
-from lkbench.world.dynamics import MODELS
 from lkbench.world.spec import beams_problem
 
 ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
@@ -77,10 +76,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.scenario = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         if vehicle_model is not None and vehicle_model != self.scenario.vehicle.model:
-            if vehicle_model not in MODELS:
-                raise InputError(
-                    f"vehicle_model must be {' or '.join(MODELS)}, not {vehicle_model!r}"
-                )
+            # VehicleParams checks the name (InputError)
             vehicle = dataclasses.replace(self.scenario.vehicle, model=vehicle_model)
             self.scenario = dataclasses.replace(self.scenario, vehicle=vehicle)
         self.termination = termination_scheme(termination).with_options(

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lkbench.core.errors import InputError
 from lkbench.world import single_track as st
 
 G = 9.81
@@ -112,7 +113,7 @@ class VehicleParams:
 
     def __post_init__(self) -> None:  # what the XSD checks in a file
         if self.model not in MODELS:
-            raise ValueError(
+            raise InputError(
                 f"vehicle model must be one of {', '.join(MODELS)}, got {self.model!r}"
             )
 
