@@ -35,13 +35,13 @@ LAYERS: dict[str, int] = {
 TOP = 10
 #: What each layer holds, for the diagram.
 ROLES: dict[str, str] = {
-    "core": "errors, strict JSON, name lookups, input paths, safe XML, version",
+    "core": "errors, strict JSON, name lookups, input paths, safe XML, version, source digest",
     "world": "segments, Track, rays, vehicle dynamics, scenario spec",
     "backends": "highway-env and SUMO (every simulator import)",
     "scenario": "XML read/write, XSD, checks of meaning, bundled scenarios",
     "task": "SCR sensors, feature sets, rewards, termination, metrics, env, render",
     "agents": "Q-learning, SB3 agents, tiles, hyperparameters, scripted drivers",
-    "run": "train, the one evaluation, checkpoints, run directory, provenance",
+    "run": "train, the one evaluation, learning curve, checkpoints, run directory, provenance",
     "scr": "SCR protocol, UDP server, client",
     "bench": "suites, cells, executors, runner, records read as runs",
     "report": "statistics, leaderboards, claims, figures, web page, publish",

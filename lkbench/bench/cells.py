@@ -1,20 +1,28 @@
-"""Cells: one training run plus the one evaluation, identified by what defines it.
+"""Cells: one training run plus its evaluations, identified by what defines it.
 
 A cell's identity is the hash of its resolved configuration (algorithm, scenario file
 contents, scheme, seed, budget, reward, resolved hyperparameters, episode cap,
-learned laps, evaluation episodes) and of lkbench's version, sensor convention and the
-scheme's revision (lkbench.task.termination.Termination.revision):
+learned laps, evaluation and curve episodes), of the benchmark protocol, of lkbench's
+version and of the digest of its source (:func:`lkbench.core.source.source_digest`):
 change any of them and it is another cell, whose results are never confused with the
 old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
 
 ``cell.json``      the cell's configuration (written by the harness before it runs)
 ``run/``           the training run (``lkbench train``'s run directory)
-``eval/``          ``eval.json`` and ``trajectory.csv`` of the evaluation
+``eval/``          ``eval.json`` and ``trajectory.csv`` of the final evaluation
 ``progress.json``  the running cell's episode, steps and best laps (for the display)
 ``worker.log``     what the cell's process printed, every attempt
 ``error.json``     the last failure: exit code and traceback (kept for the user)
 ``record.json``    the finished cell's record, written last and atomically: a cell
                    is finished exactly when this file exists and parses
+
+**Protocol 2** (:data:`PROTOCOL`, docs/benchmark.md): every cell, whatever scheme it
+trained under, is evaluated the same way: on the fixed evaluation seeds, under scheme
+``none`` (the car drives on off the road, so leaving it shows in the off-track share),
+episodes as long as the suite's cap, at the end of its budget; and at
+``curve_points`` evenly spaced points of the budget (the learning curve). Records of
+protocol 1 (evaluated under the training scheme, at a ``stop_when_learned`` stop)
+stay readable; the leaderboards say which protocol each row used.
 
 A suite also has one **reference cell** per scenario and scripted driver
 (:class:`ReferenceCell`, ids ``ref-<driver>-<scenario>-<hash>``): the driver evaluated
@@ -36,7 +44,9 @@ from typing import Any
 
 from lkbench.bench.suites import Suite, estimate_cell_seconds
 from lkbench.core.jsonio import read_json
+from lkbench.core.source import source_digest
 from lkbench.core.version import __version__
+from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.rundir import CELL_EVAL, CELL_RUN, EvalDir, RunDir
 from lkbench.scenario import Scenario
 from lkbench.scenario import load as load_scenario
@@ -50,6 +60,8 @@ ERROR = "error.json"
 LOG = "worker.log"
 #: The cell's training run and its evaluation (subdirectories of the cell's).
 RUN, EVAL = CELL_RUN, CELL_EVAL
+#: The benchmark protocol the cells of this lkbench follow (see the module docstring).
+PROTOCOL = 2
 
 
 def run_dir(cell_dir: Path) -> RunDir:
@@ -86,13 +98,17 @@ class Cell:
     max_episode_steps: int
     learned_laps: int
     eval_episodes: int
+    curve_points: int = 0
+    """Evaluations at evenly spaced points of the budget (the learning curve)."""
+    curve_episodes: int = 1
     hp: dict[str, Any] = field(default_factory=dict)
     """The suite's hyperparameter overrides for this algorithm."""
     stop_when_learned: bool = False
     """Training ends with the first episode of the learned laps (the suite's key)."""
+    protocol: int = PROTOCOL
     identity: dict[str, Any] = field(default_factory=dict, compare=False)
     """What the id hashes: this configuration, the resolved hyperparameters, the
-    scenario file's hash, lkbench's version and sensor convention."""
+    scenario file's hash, lkbench's version, source digest and sensor convention."""
 
     @property
     def scenario_name(self) -> str:
@@ -109,12 +125,22 @@ class Cell:
         return f"{algo} {self.scenario_name} {self.termination} {self.reward} seed {self.seed}"
 
     def estimate_seconds(self) -> float:
-        return estimate_cell_seconds(
-            self.algo, self.steps, self.eval_episodes, self.max_episode_steps
-        )
+        episodes = self.eval_episodes + self.curve_points * self.curve_episodes
+        return estimate_cell_seconds(self.algo, self.steps, episodes, self.max_episode_steps)
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self) | {"cell_id": self.cell_id}
+
+
+def code_identity() -> dict[str, Any]:
+    """What every cell id of this code hashes besides its configuration: the protocol,
+    lkbench's version, its source digest and its sensor convention."""
+    return {
+        "protocol": PROTOCOL,
+        "lkbench": __version__,
+        "source_sha256": source_digest(),
+        "sensor_convention": SENSOR_CONVENTION,
+    }
 
 
 def overrides_label(hp: dict[str, Any]) -> str:
@@ -149,32 +175,35 @@ def _cells_of(
 
     cells = []
     params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
+    steps = suite.steps.get(algo, params.total_steps)
+    params = dataclasses.replace(params, total_steps=steps)  # the budget the cell runs
     for termination, seed in itertools.product(suite.terminations, suite.seeds):
         config = {
             "algo": algo,
             "scenario": scenario,
             "termination": termination,
             "seed": seed,
-            "steps": suite.steps.get(algo, params.total_steps),
+            "steps": steps,
             "reward": reward,
             "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
             "learned_laps": suite.learned_laps or sc.episode.learned_laps,
             "eval_episodes": suite.eval_episodes,
+            "curve_points": suite.curve_points,
+            "curve_episodes": suite.curve_episodes,
             "hp": hp,
             "stop_when_learned": suite.stop_when_learned,
         }
-        identity = config | {
-            "scenario": sc.name,
-            "scenario_sha256": scenario_sha,
-            "hyperparameters": dataclasses.asdict(params),
-            "lkbench": __version__,
-            "sensor_convention": SENSOR_CONVENTION,
-        }
-        revision = termination_scheme(termination).revision
-        if revision > 1:  # revision 1 adds nothing: ids from before revisions stay valid
-            identity["termination_revision"] = revision
-        if not suite.stop_when_learned:  # whole-budget cells keep the ids from before the key
-            del identity["stop_when_learned"]
+        identity = (
+            config
+            | code_identity()
+            | {
+                "scenario": sc.name,
+                "scenario_sha256": scenario_sha,
+                "hyperparameters": dataclasses.asdict(params),
+                "termination_revision": termination_scheme(termination).revision,
+                "eval_termination": EVAL_TERMINATION,
+            }
+        )
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
 
@@ -195,11 +224,12 @@ class ReferenceCell:
     max_episode_steps: int
     eval_episodes: int
     identity: dict[str, Any] = field(default_factory=dict, compare=False)
-    termination: str = "none"
+    termination: str = EVAL_TERMINATION
     seed: int = 0
     """The driver's seed (``make_policy``); evaluation episodes have their fixed seeds."""
     steps: int = 0
     """No training steps."""
+    protocol: int = PROTOCOL
 
     @property
     def algo(self) -> str:
@@ -245,14 +275,12 @@ def references_of(
         cap = (caps or {}).get(sc.name) or max_episode_steps or sc.episode.max_steps
         sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
         for driver in REFERENCE_DRIVERS:
-            identity = {
+            identity = code_identity() | {
                 "reference": driver,
                 "scenario": sc.name,
                 "scenario_sha256": sha,
                 "max_episode_steps": cap,
                 "eval_episodes": eval_episodes,
-                "lkbench": __version__,
-                "sensor_convention": SENSOR_CONVENTION,
             }
             cells.append(ReferenceCell(suite, driver, scenario, cap, eval_episodes, identity))
     return cells

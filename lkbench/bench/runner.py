@@ -42,6 +42,8 @@ from lkbench.bench.executors import Executor
 from lkbench.bench.suites import Suite
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
+from lkbench.core.source import source_digest, uncommitted_changes
+from lkbench.run.provenance import git_commit
 
 #: A failing cell runs once more before it counts as failed.
 ATTEMPTS = 2
@@ -51,6 +53,54 @@ LOCK = ".lock"
 
 class SuiteLocked(InputError):
     """Another harness is running the same suite into the same results directory."""
+
+
+class SuiteChanged(InputError):
+    """The suite's results hold finished cells that this code and suite do not make."""
+
+
+class DirtyTree(InputError):
+    """A reported suite asked to run from uncommitted changes to lkbench/."""
+
+
+def check_clean(suite: Suite, allow_dirty: bool) -> None:
+    """Refuse a reported suite from a checkout with uncommitted changes to lkbench/:
+    its records would name a commit that is not the code that made them."""
+    if not suite.reported or allow_dirty:
+        return
+    changes = uncommitted_changes()
+    if changes:
+        shown = ", ".join(line[3:] for line in changes[:3]) + (", ..." if len(changes) > 3 else "")
+        raise DirtyTree(
+            f"suite {suite.name} is reported, and lkbench/ has uncommitted changes ({shown}): "
+            "commit them, or run with --allow-dirty (its records are marked dirty)"
+        )
+
+
+def check_continuation(directory: Path, ids: set[str], replace: bool) -> None:
+    """Refuse to drop finished cells from a suite: when its suite.json lists finished
+    cells that today's code and suite file do not make (another commit, another
+    setting), going on would publish a suite of two definitions. ``replace`` starts it
+    again under this code; the old cells stay on disk (``lkbench results prune``)."""
+    meta_path = directory / "suite.json"
+    if replace or not meta_path.is_file():
+        return
+    meta = read_json(meta_path)
+    listed = [*meta.get("cells", []), *meta.get("references", [])]
+    dropped = [c for c in listed if c not in ids and status(directory / c) is Status.FINISHED]
+    if not dropped:
+        return
+    made_by = meta.get("git_commit")
+    how = (
+        f"with the code of commit {made_by} (git worktree add DIR {made_by.removesuffix('-dirty')})"
+        if made_by
+        else "with the code and suite file that made them"
+    )
+    raise SuiteChanged(
+        f"{directory}: {len(dropped)} finished cells of this suite (e.g. {dropped[0]}) are "
+        f"not cells of this code and suite file (source {source_digest()}); continue them "
+        f"{how}, or start the suite again under this code with --replace"
+    )
 
 
 @dataclass
@@ -136,9 +186,13 @@ def prepare(
     """Write suite.json and each cell.json; the cells' states (finished or not), the
     reference cells' after the training cells'."""
     directory = suite_directory(results, suite)
-    meta: dict[str, Any] = {"suite": dataclasses.asdict(suite), "cells": [c.cell_id for c in cells]}
-    if references:
-        meta["references"] = [c.cell_id for c in references]
+    meta: dict[str, Any] = {
+        "suite": dataclasses.asdict(suite),
+        "cells": [c.cell_id for c in cells],
+        "references": [c.cell_id for c in references],
+        "source_sha256": source_digest(),
+        "git_commit": git_commit(),
+    }
     write_json(directory / "suite.json", meta)
     states = []
     every: list[AnyCell] = [*cells, *references]

@@ -18,6 +18,8 @@ from lkbench.bench.executors import make_executor
 from lkbench.bench.results import Run, finished_runs
 from lkbench.bench.runner import (
     BenchState,
+    check_clean,
+    check_continuation,
     finished_elsewhere,
     prepare,
     reuse_finished,
@@ -72,6 +74,8 @@ def run_suite(
     ray_address: str | None = None,
     on_start: Callable[[BenchState, Reused], None] = lambda state, reused: None,
     on_change: Callable[[BenchState], None] = lambda state: None,
+    allow_dirty: bool = False,
+    replace: bool = False,
 ) -> SuiteRun:
     """Run every unfinished cell of ``suite`` into ``results/<suite>/``.
 
@@ -79,10 +83,13 @@ def run_suite(
     ``on_change`` every change while they run (the live display). Raises
     :class:`SuiteInterrupted` on Ctrl-C (the finished cells are kept), and
     :class:`lkbench.bench.runner.SuiteLocked` when another harness runs the suite."""
+    check_clean(suite, allow_dirty)
     cells = expand(suite)
+    references = reference_cells(suite)
     directory = suite_directory(results, suite)
     with suite_lock(directory):
-        states = prepare(suite, cells, results, reference_cells(suite))
+        check_continuation(directory, {c.cell_id for c in [*cells, *references]}, replace)
+        states = prepare(suite, cells, results, references)
         reused = reuse_finished(states, results)
         runner = make_executor(executor, workers, ray_address)
         state = BenchState(states, runner.slots)

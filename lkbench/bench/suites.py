@@ -63,7 +63,14 @@ class Suite:
     max_episode_steps: int | None = None
     learned_laps: int | None = None
     eval_episodes: int = 3
+    curve_points: int = 10
+    """Evaluations at evenly spaced points of the budget (0: none): the curves."""
+    curve_episodes: int = 1
+    """Episodes of each curve point (the first of the fixed evaluation seeds)."""
     stop_when_learned: bool = False
+    reported: bool = False
+    """Its numbers are published (README, docs): it refuses to run from uncommitted
+    code unless told ``--allow-dirty``."""
     source: str = ""
 
     @property
@@ -156,7 +163,10 @@ def load_suite(name_or_path: str | Path) -> Suite:
         max_episode_steps=values.get("max_episode_steps"),
         learned_laps=values.get("learned_laps"),
         eval_episodes=values.get("eval_episodes", 3),
+        curve_points=values.get("curve_points", 10),
+        curve_episodes=values.get("curve_episodes", 1),
         stop_when_learned=values.get("stop_when_learned", False),
+        reported=values.get("reported", False),
         source=file,
     )
 
@@ -233,12 +243,16 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 report(key, f"steps.{algo} must be a positive integer, got {value!r}")
             elif key == "hyperparameters":
                 _check_override_sets(algo, value, lambda m: report("hyperparameters", m))
-    for key in ("max_episode_steps", "learned_laps", "eval_episodes"):
+    for key in ("max_episode_steps", "learned_laps", "eval_episodes", "curve_episodes"):
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
             report(key, f"{key} must be a positive integer, got {value!r}")
-    if not isinstance(values.get("stop_when_learned", False), bool):
-        report("stop_when_learned", "stop_when_learned must be true or false")
+    points = values.get("curve_points", 0)
+    if not isinstance(points, int) or isinstance(points, bool) or points < 0:
+        report("curve_points", f"curve_points must be 0 or a positive integer, got {points!r}")
+    for key in ("stop_when_learned", "reported"):
+        if not isinstance(values.get(key, False), bool):
+            report(key, f"{key} must be true or false")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
 

@@ -3,7 +3,8 @@
 A crash of libsumo or torch takes down this process only. A reference cell (a
 scripted driver) is evaluated without training. The cell starts from
 scratch every time (whatever an interrupted attempt left in ``run/`` and ``eval/`` is
-deleted first), trains, evaluates with the one evaluation protocol, and writes
+deleted first), trains (evaluating its learning curve on the way), evaluates at the
+end of its budget with protocol 2 (scheme ``none``, fixed seeds), and writes
 ``record.json`` last, atomically. Exit code 0 means the record is there.
 """
 
@@ -16,7 +17,18 @@ from pathlib import Path
 from typing import Any
 
 from lkbench.agents import one_torch_thread
-from lkbench.bench.cells import CELL, EVAL, PROGRESS, RECORD, RUN, eval_dir, is_reference, run_dir
+from lkbench.bench.cells import (
+    CELL,
+    EVAL,
+    PROGRESS,
+    PROTOCOL,
+    RECORD,
+    RUN,
+    eval_dir,
+    is_reference,
+    run_dir,
+)
+from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 
 #: Seconds between progress reports while an episode is running.
@@ -28,6 +40,11 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
     cell: evaluate its scripted driver); return its record."""
     one_torch_thread()  # before torch loads (train imports it)
     cell = read_json(cell_dir / CELL)
+    if cell.get("protocol", 1) != PROTOCOL:
+        raise InputError(
+            f"{cell_dir}: a cell of protocol {cell.get('protocol', 1)}; this lkbench runs "
+            f"protocol {PROTOCOL} (run the cell with the code that made it)"
+        )
     for partial in (RUN, EVAL, RECORD, PROGRESS):
         target = cell_dir / partial
         if target.is_dir():
@@ -68,7 +85,8 @@ def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
 
 def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
     """A training cell's record: train, then the one evaluation of the trained policy."""
-    from lkbench.run.evaluation import evaluate
+    from lkbench.run.curve import final_row, read_curve
+    from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
     from lkbench.run.provenance import run_info
     from lkbench.run.train import Convergence, TrainConfig, load_run, train
 
@@ -100,17 +118,25 @@ def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         reward=cell["reward"],
         learned_laps=cell["learned_laps"],
         max_episode_steps=cell["max_episode_steps"],
-        stop_when_learned=cell.get("stop_when_learned", False),  # absent in older cells
+        stop_when_learned=cell["stop_when_learned"],
+        curve_points=cell["curve_points"],
+        curve_episodes=cell["curve_episodes"],
     )
     summary = train(config, on_step=report)
-    _cfg, agent, env = load_run(run_dir(cell_dir).path)
+    run = run_dir(cell_dir)
+    _cfg, agent, env = load_run(run.path, termination=EVAL_TERMINATION)
     result = evaluate(env, agent, episodes=cell["eval_episodes"], out=eval_dir(cell_dir).path)
     env.close()
+    curve = read_curve(run.curve)
+    if cell["curve_points"]:
+        ended = summary["steps_trained"]
+        curve.append(final_row(cell["curve_points"], ended, result, cell["curve_episodes"]))
     return {
         "cell_id": cell["cell_id"],
         "cell": cell,
         "summary": summary,
         "eval": {"mean": result["mean"], "per_episode": result["per_episode"]},
+        "curve": curve,
         "wall_time_s": round(time.perf_counter() - start, 2),
         "run": run_info(),
     }

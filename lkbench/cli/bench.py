@@ -72,11 +72,26 @@ def bench(
             "of the cells finished so far)."
         ),
     ] = None,
+    allow_dirty: Annotated[
+        bool,
+        typer.Option(
+            help="Run a reported suite from uncommitted changes to lkbench/ (its records "
+            "say -dirty, and the leaderboard marks them)."
+        ),
+    ] = False,
+    replace: Annotated[
+        bool,
+        typer.Option(
+            help="Start the suite again under this code when its results hold finished "
+            "cells of other code or settings (they stay on disk: lkbench results prune)."
+        ),
+    ] = False,
 ) -> None:
     """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
     process each, resumable (finished cells are kept; rerun the same command to go on).
     A cell that another suite in the same results directory has finished (the same
-    configuration and lkbench version: the same cell id) is copied, not run again.
+    configuration and code: the same cell id) is copied, not run again. A cell's id
+    hashes lkbench's source: continue a suite with the code that started it.
 
     Exit code 0 when every cell finished, 1 when a cell failed twice, 2 for bad input,
     130 when interrupted (Ctrl-C; the command to resume is printed).
@@ -120,7 +135,15 @@ def bench(
     try:
         with user_errors(), BenchDisplay(errors) as display:
             done = run_suite(
-                spec, root, executor, workers, ray_address, on_start=started, on_change=display
+                spec,
+                root,
+                executor,
+                workers,
+                ray_address,
+                on_start=started,
+                on_change=display,
+                allow_dirty=allow_dirty,
+                replace=replace,
             )
     except SuiteInterrupted as stop:
         state = stop.state

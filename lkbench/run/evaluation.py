@@ -26,6 +26,10 @@ from lkbench.task.sensors import SCRState
 
 #: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
 EVAL_SEED_BASE = 1_000_000
+#: The scheme of every evaluation of benchmark protocol 2, whatever the cell trained
+#: under: the car drives on after leaving the road, so leaving it shows in the
+#: off-track share instead of ending the episode.
+EVAL_TERMINATION = "none"
 
 TRAJECTORY_FIELDS = (
     "step",
@@ -153,7 +157,7 @@ def evaluate(
         "seeds": [EVAL_SEED_BASE + k for k in range(episodes)],
         "learned_laps": learned,
         "per_episode": rows,
-        "mean": _means(rows),
+        "mean": episode_means(rows),
     }
     if out is not None:
         files = EvalDir(Path(out))
@@ -185,7 +189,8 @@ def _check_observations(env: LaneKeepingEnv, policy: Policy) -> None:
         )
 
 
-def _means(rows: list[dict]) -> dict:
+def episode_means(rows: list[dict]) -> dict:
+    """The means over episodes of every number of their rows, and the learned share."""
     keys = [k for k, v in rows[0].items() if isinstance(v, int | float) and not isinstance(v, bool)]
     means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
     means["learned_share"] = float(np.mean([r["learned"] for r in rows]))

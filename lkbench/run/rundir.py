@@ -55,6 +55,11 @@ class RunDir:
         return self.path / "summary.json"
 
     @property
+    def curve(self) -> Path:
+        """The learning curve's rows (:mod:`lkbench.run.curve`), when it has one."""
+        return self.path / "curve.csv"
+
+    @property
     def finished(self) -> bool:
         return self.summary.is_file()
 

@@ -26,6 +26,8 @@ from lkbench.agents.catalog import algorithm
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.run.checkpoints import CHECKPOINT_EVERY_S, Checkpointer, latest
+from lkbench.run.curve import LearningCurve, curve_steps, read_curve
+from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir
 from lkbench.task.env import LaneKeepingEnv
@@ -66,6 +68,11 @@ class TrainConfig:
     stop_when_learned: bool = False
     """End training with the first episode of the learned laps instead of spending
     the whole budget (the saved model is the policy of that moment)."""
+    curve_points: int = 0
+    """Evaluate the policy at this many evenly spaced points of the budget (the last
+    is the final evaluation, the caller's): ``curve.csv`` (:mod:`lkbench.run.curve`)."""
+    curve_episodes: int = 1
+    """Evaluation episodes of each curve point."""
 
 
 def make_env(
@@ -119,6 +126,10 @@ class EpisodeLog(gym.Wrapper):
     @property
     def episodes(self) -> int:
         return self._episode
+
+    @property
+    def total_steps(self) -> int:
+        return self._total_steps
 
     @property
     def wall_time_s(self) -> float:
@@ -221,13 +232,29 @@ def train(
     logged = EpisodeLog(
         env, run.episodes, convergence, kept, start_step, state.wall_time_s if state else 0
     )
+    training_env: gym.Env = logged
+    curve = None
+    if config.curve_points:
+        evaluated = dataclasses.replace(config, termination=EVAL_TERMINATION)
+        curve = LearningCurve(
+            logged,
+            curve_steps(total, config.curve_points),
+            config.curve_episodes,
+            lambda: make_env(evaluated),
+            run.curve,
+            [row for row in read_curve(run.curve) if row["step"] <= start_step] if state else [],
+            lambda: logged.total_steps,
+        )
+        training_env = curve
     if checkpoint is None:
-        agent = algo.make(logged, params, config.seed, config.tensorboard)
+        agent = algo.make(training_env, params, config.seed, config.tensorboard)
     else:
-        agent = algo.load(checkpoint, logged, params)
+        agent = algo.load(checkpoint, training_env, params)
         agent.restore_checkpoint(checkpoint)
         assert state is not None  # a checkpoint comes with its state
         env.np_random.bit_generator.state = state.env_rng
+    if curve is not None:
+        curve.policy = agent
     checkpoints = Checkpointer(out, agent, env, config.checkpoint_every_s)
     start = time.perf_counter()
     trained = [start_step]
@@ -242,7 +269,7 @@ def train(
     try:
         agent.learn(total, callback, start_step)
     finally:
-        logged.close()
+        training_env.close()
     elapsed = time.perf_counter() - start
     model = agent.save(out)
     checkpoints.remove()
@@ -317,15 +344,19 @@ def check_sensor_convention(cfg: dict[str, Any], run_dir: Path) -> None:
 
 
 def load_run(
-    run_dir: Path, scenario: str | None = None, render_mode: str | None = None
+    run_dir: Path,
+    scenario: str | None = None,
+    render_mode: str | None = None,
+    termination: str | None = None,
 ) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
     """A finished run's config, its trained agent, and the env it drives: the run's own
-    scenario, or ``scenario`` (with the run's feature set); the caller closes the env."""
+    scenario, or ``scenario`` (with the run's feature set), under the run's scheme or
+    ``termination``; the caller closes the env."""
     cfg = read_json(RunDir(run_dir).config)
     check_sensor_convention(cfg, run_dir)
     algo = algorithm(cfg["algo"])
     params = algo.params(**cfg["hyperparameters"])
-    env = make_env(cfg, scenario, render_mode)
+    env = make_env(cfg | {"termination": termination or cfg["termination"]}, scenario, render_mode)
     try:
         return cfg, algo.load(run_dir, env, params), env
     except BaseException:

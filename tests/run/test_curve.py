@@ -1,0 +1,54 @@
+"""The learning curve: evaluations at evenly spaced points that never touch training."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from lkbench.run.curve import curve_steps, read_curve
+from lkbench.run.rundir import RunDir
+from lkbench.run.train import train
+from lkbench.testing import episode_rows, tiny_config
+
+
+def test_curve_steps_are_evenly_spaced_and_end_at_the_budget():
+    assert curve_steps(1000, 4) == [250, 500, 750, 1000]
+    assert curve_steps(10, 3) == [3, 7, 10]
+
+
+@pytest.mark.parametrize(
+    ("algo", "scenario"), [("qlearn", "racetrack"), ("dqn", "racetrack"), ("qlearn", "sumo-oval")]
+)
+def test_a_curve_leaves_training_step_for_step_as_without(tmp_path, algo, scenario):
+    """The evaluation env is another env (on SUMO it takes libsumo over, the training
+    env's reset takes it back), so training episodes are the same with and without."""
+    base = dataclasses.replace(tiny_config(algo, tmp_path / "plain", steps=600), scenario=scenario)
+    with_curve = dataclasses.replace(base, out=tmp_path / "curve", curve_points=4)
+    train(base)
+    train(with_curve)
+    assert episode_rows(tmp_path / "plain") == episode_rows(tmp_path / "curve")
+    rows = read_curve(RunDir(tmp_path / "curve").curve)
+    assert not RunDir(tmp_path / "plain").curve.exists()
+    # points 1-3 (the 4th is the final evaluation), each at the first reset at or after
+    # its step, once per reset even when an episode spans two points
+    points = [r["point"] for r in rows]
+    assert points == sorted(set(points)) and set(points) <= {1, 2, 3} and points
+    for row in rows:
+        assert row["step"] >= curve_steps(600, 4)[int(row["point"]) - 1]
+        assert row["episodes"] == 1
+
+
+def test_curve_points_are_evaluated_under_scheme_none(tmp_path):
+    """A cell trained under out-of-track is evaluated with the car driving on off the
+    road: its curve episodes last the whole cap unless the car completes the laps."""
+    config = dataclasses.replace(
+        tiny_config("qlearn", tmp_path / "run", steps=600),
+        termination="out-of-track",
+        curve_points=3,
+    )
+    train(config)
+    rows = read_curve(RunDir(tmp_path / "run").curve)
+    assert rows
+    assert all(row["steps"] == 120 for row in rows)  # the cap: nothing ended them early
+    assert any(row["off_track_share"] > 0 for row in rows)  # it did leave the road
