@@ -88,7 +88,8 @@ def run_suite(
     references = reference_cells(suite)
     directory = suite_directory(results, suite)
     with suite_lock(directory):
-        check_continuation(directory, {c.cell_id for c in [*cells, *references]}, replace)
+        ids = {c.cell_id for c in cells} | {c.cell_id for c in references}
+        check_continuation(directory, ids, replace)
         states = prepare(suite, cells, results, references)
         reused = reuse_finished(states, results)
         runner = make_executor(executor, workers, ray_address)
