@@ -48,6 +48,15 @@ class Run:
     directory: Path
     stopped_when_learned: bool = False
     """Training ended with the converging episode (the suite's ``stop_when_learned``)."""
+    whole_budget: bool = True
+    """The cell's suite trains whole budgets (no ``stop_when_learned``): its evaluation
+    describes the policy at the budget's end, as every other such cell's."""
+    protocol: int = 1
+    """The benchmark protocol of the cell (:data:`lkbench.bench.cells.PROTOCOL`)."""
+    curve: tuple[dict[str, float], ...] = ()
+    """The learning curve's points (protocol 2): step and evaluation means."""
+    curve_points: int = 0
+    """The points the curve was asked for (its last is the budget's end)."""
 
     @property
     def key(self) -> tuple[str, str, str, str, str, str]:
@@ -104,6 +113,10 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
         evaluation=evaluation_of(record),
         directory=directory,
         stopped_when_learned=converged and bool(cell.get("stop_when_learned")),
+        whole_budget=not cell.get("stop_when_learned"),
+        protocol=cell.get("protocol", 1),
+        curve=tuple(record.get("curve", ())),
+        curve_points=cell.get("curve_points", 0),
     )
 
 

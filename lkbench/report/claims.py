@@ -2,8 +2,16 @@
 
 Every comparison is a difference of interquartile means with a 95% stratified
 bootstrap interval (strata: scenario x scheme x reward, or as each claim says), plus
-the probability of improvement where two methods are compared. The verdict rules
-are fixed here and in docs/leaderboards.md, never typed by hand:
+the probability of improvement where two methods are compared. Before runs of
+different tasks are pooled into one IQM, each run's value is divided by its task's
+scale (:func:`normalized`: the mean over both sides' runs of that task), so a task
+whose numbers are large (episodes under scheme ``none``) does not decide the
+trimming alone; differences are then in units of a task's typical value. Every
+comparison is shown pooled over the suite's schemes and, when it has several, per
+scheme (``b1 [none]``). Claims on the evaluation use only cells that trained their
+whole budget (a suite with ``stop_when_learned`` gives them no verdict), and claim c
+is measured in episodes (the paper's unit) and in environment steps. The verdict
+rules are fixed here and in docs/leaderboards.md, never typed by hand:
 
 - a "better" claim is **supported** when the interval of the difference excludes 0
   in the claimed direction, **contradicted** when it excludes 0 the other way, and
@@ -72,13 +80,35 @@ def _task(run: Run) -> tuple:
     return (run.scenario, run.termination, run.reward)
 
 
+def normalized(
+    x_tasks: list[list[float]], y_tasks: list[list[float]]
+) -> tuple[list[list[float]], list[list[float]]]:
+    """Both sides' values divided, task by task, by the task's scale: the mean of |value|
+    over both sides' runs of the task (1 where that is 0). Within a task the order of
+    the runs is unchanged; across tasks every task has a typical value of 1."""
+    scales = []
+    for x, y in zip(x_tasks, y_tasks, strict=True):
+        values = [abs(v) for v in (*x, *y)]
+        mean = sum(values) / len(values) if values else 0.0
+        scales.append(mean if mean > 0 else 1.0)
+    return (
+        [[v / k for v in x] for x, k in zip(x_tasks, scales, strict=True)],
+        [[v / k for v in y] for y, k in zip(y_tasks, scales, strict=True)],
+    )
+
+
 def _better(x_tasks, y_tasks, higher_is_claimed: bool) -> tuple[str, str]:
-    """Verdict and text for "x - y is positive" (or negative when not higher)."""
+    """Verdict and text for "x - y is positive" (or negative when not higher), on
+    task-normalized values when there are several tasks."""
     if sum(map(len, x_tasks)) < MIN_RUNS or sum(map(len, y_tasks)) < MIN_RUNS:
         return INCONCLUSIVE, "too few runs"
-    point, low, high = difference_ci(x_tasks, y_tasks)
     poi = probability_of_improvement(x_tasks, y_tasks)
-    text = f"difference {point:+.3g} [95% CI {low:+.3g}, {high:+.3g}], P(x > y) = {poi:.2f}"
+    what = "difference"
+    if len(x_tasks) > 1:
+        x_tasks, y_tasks = normalized(x_tasks, y_tasks)
+        what = f"normalized difference over {len(x_tasks)} tasks"
+    point, low, high = difference_ci(x_tasks, y_tasks)
+    text = f"{what} {point:+.3g} [95% CI {low:+.3g}, {high:+.3g}], P(x > y) = {poi:.2f}"
     if (low > 0) if higher_is_claimed else (high < 0):
         return SUPPORTED, text
     if (high < 0) if higher_is_claimed else (low > 0):
@@ -157,6 +187,8 @@ def same_on_straights(runs: list[Run]) -> ClaimResult:
     statement = "DDAC steers about as smoothly as the tiled methods on straights"
     if sum(map(len, x)) < MIN_RUNS or sum(map(len, y)) < MIN_RUNS:
         return ClaimResult("a2", statement, "too few runs that drive", INCONCLUSIVE)
+    if len(x) > 1:
+        x, y = normalized(x, y)
     point, low, high = difference_ci(x, y)
     margin = EQUIVALENCE_MARGIN * abs(stratified_bootstrap_ci(x)[0])
     if -margin <= low and high <= margin:
@@ -174,14 +206,22 @@ def same_on_straights(runs: list[Run]) -> ClaimResult:
     )
 
 
-def scheme_order(runs: list[Run], algo: str) -> ClaimResult:
+#: The units of claim c: the paper's (training episodes) and environment steps, which
+#: weigh a 3,000-step episode of scheme ``none`` as what it costs.
+CONVERGENCE_UNITS: dict[str, Callable[[Run], float]] = {
+    "episodes": lambda r: float(r.episodes),
+    "steps": lambda r: float(r.steps),
+}
+
+
+def scheme_order(runs: list[Run], algo: str, unit: str = "episodes") -> ClaimResult:
     mine = [r for r in runs if r.algo == algo]
     verdicts, texts = [], []
     for earlier, later in itertools.pairwise(SCHEME_ORDER):
         x, y = _paired_strata(
             [r for r in mine if r.termination == later],
             [r for r in mine if r.termination == earlier],
-            lambda r: float(r.episodes),
+            CONVERGENCE_UNITS[unit],
             lambda r: (r.scenario, r.reward),
         )
         verdict, text = _better(x, y, higher_is_claimed=True)
@@ -194,8 +234,8 @@ def scheme_order(runs: list[Run], algo: str) -> ClaimResult:
     else:
         overall = INCONCLUSIVE
     return ClaimResult(
-        f"c ({algo})",
-        f"{algo}: episodes to converge order none < stuck < out-of-track < out-of-track+stuck",
+        f"c ({algo}, {unit})",
+        f"{algo}: {unit} to converge order none < stuck < out-of-track < out-of-track+stuck",
         "; ".join(texts),
         overall,
     )
@@ -225,14 +265,45 @@ def keeps_the_lane(runs: list[Run], algo: str) -> ClaimResult:
     )
 
 
+#: The claims measured on the evaluation (the others on training).
+ON_EVALUATION = ("a1", "a2", "b2", "d")
+NOT_AT_BUDGET = "no evaluation at the end of the budget (the suite stops when learned)"
+
+
+def _comparisons(runs: list[Run], evaluated: list[Run]) -> list[ClaimResult]:
+    """a1, a2, b1, b2 on these runs (the evaluation claims on ``evaluated``)."""
+    results = [
+        claim.evaluate(evaluated if claim.claim in ON_EVALUATION else runs)
+        for claim in BETTER_CLAIMS
+    ]
+    results.insert(1, same_on_straights(evaluated))
+    return results
+
+
 def evaluate_claims(runs: list[Run]) -> list[ClaimResult]:
-    """Every claim of the paper that the suite's runs can speak to."""
+    """Every claim of the paper that the suite's runs can speak to: the comparisons
+    pooled and per scheme, c in both units, d per agent."""
     algos = sorted({r.algo for r in runs})
     paper_algos = [a for a in (*TILED, "ddac") if a in algos]
-    results = [claim.evaluate(runs) for claim in BETTER_CLAIMS]
-    results.insert(1, same_on_straights(runs))
-    results += [scheme_order(runs, a) for a in paper_algos]
-    results += [keeps_the_lane(runs, a) for a in paper_algos]
+    evaluated = [r for r in runs if r.whole_budget]
+    results = _comparisons(runs, evaluated)
+    schemes = [s for s in SCHEME_ORDER if any(r.termination == s for r in runs)]
+    if len(schemes) > 1:
+        for scheme in schemes:
+            mine = [r for r in runs if r.termination == scheme]
+            results += [
+                dataclasses.replace(c, claim=f"{c.claim} [{scheme}]")
+                for c in _comparisons(mine, [r for r in mine if r.whole_budget])
+            ]
+    results += [scheme_order(runs, a, unit) for a in paper_algos for unit in CONVERGENCE_UNITS]
+    results += [keeps_the_lane(evaluated, a) for a in paper_algos]
+    if runs and not evaluated:
+        results = [
+            dataclasses.replace(c, measured=NOT_AT_BUDGET, verdict=INCONCLUSIVE)
+            if c.claim.split(" ")[0] in ON_EVALUATION
+            else c
+            for c in results
+        ]
     return results
 
 

@@ -5,7 +5,10 @@
 - ``convergence.png`` (its Fig. 3): episodes to converge per termination scheme, IQM
   with 95% intervals, hatched where some seeds never converged (censored);
 - ``learning.png``: laps per training episode, IQM over seeds with a 95% band, per
-  scenario and algorithm (scheme ``none``).
+  scenario and algorithm (scheme ``none``);
+- ``efficiency.png`` (protocol 2): the learning curves' evaluation laps (fixed
+  protocol, scheme ``none``) against environment steps, IQM over seeds with a 95%
+  band, a panel per scenario x reward (rows) and training scheme (columns).
 
 Which runs are drawn is a rule, not a choice: for the paths, the lowest seed under
 scheme ``none`` whose evaluation completed a lap (tiled: the first of dqn, dqn-noreplay,
@@ -324,6 +327,51 @@ def learning_figure(runs: list[Run], out: Path) -> Path | None:
             + ("\n(a curve ends where its first seed stopped, having learned)" if cut else "")
         )
         ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(plt, fig, out)
+
+
+def efficiency_figure(runs: list[Run], out: Path) -> Path | None:
+    """Evaluation laps at each curve point against environment steps (the point's
+    nominal step, ``k / points`` of the budget), IQM over seeds with a 95% band."""
+    curves: dict[tuple[str, str], dict[str, dict[str, list[Run]]]] = defaultdict(
+        lambda: defaultdict(lambda: defaultdict(list))
+    )
+    for run in runs:
+        if run.curve:
+            curves[(run.scenario, run.reward)][run.termination][run.contestant].append(run)
+    if not curves:
+        return None
+    plt = _pyplot()
+    panels = sorted(curves)
+    schemes = [s for s in SCHEMES if any(s in curves[p] for p in panels)]
+    fig, axes = plt.subplots(
+        len(panels),
+        len(schemes),
+        figsize=(4.2 * len(schemes) + 1, 3.6 * len(panels)),
+        dpi=100,
+        squeeze=False,
+        sharey=True,
+    )
+    for row, panel in zip(axes, panels, strict=True):
+        for ax, scheme in zip(row, schemes, strict=True):
+            for name, group in sorted(curves[panel].get(scheme, {}).items()):
+                points = min(len(r.curve) for r in group)
+                xs, mid, low, high = [], [], [], []
+                for k in range(points):
+                    values = [float(r.curve[k]["laps"]) for r in group]
+                    point, lo, hi = stratified_bootstrap_ci([values], reps=CURVE_REPS)
+                    first = group[0]
+                    xs.append(first.budget * first.curve[k]["point"] / first.curve_points)
+                    mid.append(point)
+                    low.append(lo)
+                    high.append(hi)
+                (line,) = ax.plot(xs, mid, marker="o", ms=3, label=f"{name} ({len(group)})")
+                ax.fill_between(xs, low, high, color=line.get_color(), alpha=0.2)
+            ax.set_title(f"{panel[0]}, {panel[1]}, trained: {scheme}", fontsize=9)
+            ax.set_xlabel("environment steps")
+            ax.legend(fontsize=7)
+        row[0].set_ylabel("evaluation laps (IQM)")
     fig.tight_layout()
     return _save(plt, fig, out)
 

@@ -5,6 +5,7 @@ overrides), over the suite's seeds. Columns (fixed; ``COLUMNS`` is their order):
 
 - ``overrides``: the suite's hyperparameter overrides of the row's cells
   (``key=value; ...``), ``-`` for none: a sweep's variants are rows of their own;
+- ``protocol``: the benchmark protocol of the row's cells (:data:`PROTOCOLS`);
 
 - ``seeds``, ``converged`` (seeds that reached the learned laps in one training
   episode), ``converged_share``, ``censored`` (seeds that did not);
@@ -16,8 +17,11 @@ overrides), over the suite's seeds. Columns (fixed; ``COLUMNS`` is their order):
 - ``steps_iqm`` [``steps_ci_low``, ``steps_ci_high``]: the same in env steps (a
   censored seed counts at its step budget, ``budget_steps``);
 - ``wall_time_s``: mean wall time of a cell (training and evaluation);
-- evaluation (``lkbench eval``'s protocol: fixed seeds, deterministic actions), IQM
-  over seeds of each cell's mean: ``eval_laps``, ``eval_lap_time_s`` (episodes with
+- evaluation (``lkbench eval``'s protocol: fixed seeds, deterministic actions; under
+  protocol 2 scheme ``none`` at the end of the budget), IQM over seeds of each cell's
+  mean, for cells that trained their whole budget only (blank for a suite with
+  ``stop_when_learned``, whose evaluations describe the policy at its stop):
+  ``eval_laps``, ``eval_lap_time_s`` (episodes with
   a lap only), ``eval_mean_abs_track_pos``, ``eval_off_track_share``,
   ``eval_collisions_per_km``, ``eval_steer_rate_straight``, ``eval_steer_rate_curve``
   (mean |change of steer| per second).
@@ -48,7 +52,8 @@ from lkbench.core.jsonio import read_json
 from lkbench.report.stats import iqm, stratified_bootstrap_ci
 
 COLUMNS = (
-    "scenario", "backend", "algorithm", "termination", "reward", "overrides", "seeds", "converged",
+    "scenario", "backend", "algorithm", "termination", "reward", "overrides", "protocol", "seeds",
+    "converged",
     "converged_share", "censored", "episodes_iqm", "episodes_ci_low", "episodes_ci_high",
     "steps_iqm", "steps_ci_low", "steps_ci_high", "budget_steps", "wall_time_s",
     *(f"eval_{m}" for m in EVAL_METRICS),
@@ -72,8 +77,14 @@ class SuiteResults:
 #: How a cell's training ended, by its suite's ``stop_when_learned``.
 TRAINING = {
     False: "the whole budget",
-    True: "until the first learned episode (stop_when_learned): "
-    "the evaluation drives the policy of that moment",
+    True: "until the first learned episode (stop_when_learned): no evaluation columns, "
+    "which would describe the policy at that moment, not at the budget's end",
+}
+#: What each benchmark protocol evaluates (docs/benchmark.md).
+PROTOCOLS = {
+    1: "1 (each cell evaluated under its training scheme, after its training)",
+    2: "2 (every cell evaluated under scheme none on the fixed seeds at the end of its "
+    "budget, and at evenly spaced points of it)",
 }
 
 
@@ -96,6 +107,7 @@ def load_suite_results(suite_dir: Path) -> SuiteResults:
             runs.append(run_of(record, directory))
             stops.add(bool(record["cell"].get("stop_when_learned")))
         _add_provenance(provenance, record)
+        provenance["protocol"].add(PROTOCOLS[record["cell"].get("protocol", 1)])
     if True in stops:  # said only where it applies: older leaderboards keep their bytes
         provenance["training"] = {TRAINING[stop] for stop in stops}
     return SuiteResults(
@@ -142,6 +154,7 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
         steps = stratified_bootstrap_ci([[r.steps for r in group]])
         row: dict[str, Any] = dict(zip(COLUMNS[:6], key, strict=True))
         row.update(
+            protocol=max(r.protocol for r in group),
             seeds=len(group),
             converged=converged,
             converged_share=converged / len(group),
@@ -155,8 +168,10 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
             budget_steps=max(r.budget for r in group),
             wall_time_s=float(np.mean([r.wall_time_s for r in group])),
         )
+        at_budget = all(r.whole_budget for r in group)
         for metric in EVAL_METRICS:
-            row[f"eval_{metric}"] = _iqm_or_none(r.evaluation[metric] for r in group)
+            values = (r.evaluation[metric] for r in group)
+            row[f"eval_{metric}"] = _iqm_or_none(values) if at_budget else None
         rows.append(row)
     return rows
 
@@ -176,6 +191,7 @@ def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
             termination=cell["termination"],
             reward="-",
             overrides="-",
+            protocol=cell.get("protocol", 1),
         )
         for metric in EVAL_METRICS:
             row[f"eval_{metric}"] = evaluation[metric]

@@ -3,9 +3,10 @@
 For each suite ``S`` with finished cells: ``S.csv`` (one row per scenario x backend x
 algorithm x scheme x reward, plus the scripted reference rows), ``S.md`` (provenance,
 the table, the claims with verdicts, the figures), ``S-convergence.png``,
-``S-learning.png``, ``S-paths.png``; and one ``index.html`` for all suites. Only the
-cell records are read (never written), and nothing depends on the clock or the
-machine that regenerates them: the same records give the same bytes.
+``S-learning.png``, ``S-efficiency.png`` (protocol 2), ``S-paths.png``; and one
+``index.html`` for all suites. Only the cell records are read (never written), and
+nothing depends on the clock or the machine that regenerates them: the same records
+give the same bytes.
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ from lkbench.report.claims import (
     markdown_claims,
     withheld_while_partial,
 )
-from lkbench.report.figures import convergence_figure, learning_figure, paths_figure
+from lkbench.report.figures import (
+    convergence_figure,
+    efficiency_figure,
+    learning_figure,
+    paths_figure,
+)
 from lkbench.report.leaderboard import (
     SuiteResults,
     aggregate,
@@ -94,6 +100,7 @@ def suite_figures(suite: SuiteResults, rows: list[dict[str, Any]], out: Path) ->
     drawn: list[tuple[str, Callable[[Path], Path | None]]] = [
         ("convergence", lambda path: convergence_figure(rows, path)),
         ("learning", lambda path: learning_figure(suite.runs, path)),
+        ("efficiency", lambda path: efficiency_figure(suite.runs, path)),
         ("paths", lambda path: paths_figure(suite.runs, path)),
     ]
     for kind, draw in drawn:

@@ -1,0 +1,100 @@
+"""Claims that can fail: d on the fixed protocol, c in two units, normalized pooling."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from lkbench.bench.results import Run
+from lkbench.report.claims import (
+    CONTRADICTED,
+    INCONCLUSIVE,
+    NOT_AT_BUDGET,
+    SUPPORTED,
+    evaluate_claims,
+    normalized,
+    scheme_order,
+)
+
+SCHEMES = ("none", "stuck", "out-of-track", "out-of-track+stuck")
+
+
+def _run(algo: str, termination: str, seed: int, episodes: int = 5, steps: int = 500, **ev) -> Run:
+    evaluation = {
+        "laps": 3.0, "lap_time_s": 60.0, "mean_abs_track_pos": 0.1, "off_track_share": 0.0,
+        "collisions_per_km": 0.0, "steer_rate_straight": 0.1, "steer_rate_curve": 0.3,
+    } | ev  # fmt: skip
+    return Run(
+        "oval", "highway", algo, termination, "penalised", "-", seed, True, episodes, steps,
+        10_000, 3000, 1.0, evaluation, Path("."), protocol=2,
+    )  # fmt: skip
+
+
+def _claim(results, name):
+    return next(c for c in results if c.claim == name)
+
+
+def test_d_is_contradicted_when_an_agent_trained_under_an_ending_scheme_leaves_the_road():
+    """Under protocol 2 a cell trained under out-of-track is evaluated under scheme
+    none: leaving the road shows as off-track share, and d can fail."""
+    runs = [_run("dqn", "out-of-track", s, off_track_share=0.25 + 0.02 * s) for s in range(5)]
+    runs += [_run("dqn", "none", s, off_track_share=0.3) for s in range(5)]
+    assert _claim(evaluate_claims(runs), "d (dqn)").verdict == CONTRADICTED
+    keeps = [
+        dataclasses.replace(r, evaluation=r.evaluation | {"off_track_share": 0.0}) for r in runs
+    ]
+    assert _claim(evaluate_claims(keeps), "d (dqn)").verdict == SUPPORTED
+
+
+def test_c_gives_a_verdict_per_unit_and_they_can_disagree():
+    """Fewer episodes under none (they are long) but more steps: the paper's order
+    holds in episodes and is reversed in steps."""
+    runs = []
+    for k, scheme in enumerate(SCHEMES):
+        for seed in range(5):
+            episodes = 10 + 10 * k + seed  # none < stuck < out-of-track < both
+            steps = 50_000 - 10_000 * k + 100 * seed  # none the slowest in steps
+            runs.append(_run("qlearn", scheme, seed, episodes, steps))
+    results = evaluate_claims(runs)
+    assert _claim(results, "c (qlearn, episodes)").verdict == SUPPORTED
+    assert _claim(results, "c (qlearn, steps)").verdict == CONTRADICTED
+    assert scheme_order(runs, "qlearn", "steps").measured.startswith("none < stuck: contradicted")
+
+
+def test_every_comparison_is_also_shown_per_scheme():
+    runs = [_run(a, t, s) for a in ("dqn", "dqn-noreplay") for t in SCHEMES[:2] for s in range(5)]
+    names = {c.claim for c in evaluate_claims(runs)}
+    assert {"b1", "b1 [none]", "b1 [stuck]", "a2 [stuck]"} <= names
+
+
+def test_a_suite_that_stops_when_learned_has_no_verdict_on_the_evaluation():
+    runs = [
+        dataclasses.replace(_run(a, "none", s, off_track_share=0.5), whole_budget=False)
+        for a in ("dqn", "dqn-noreplay", "ddac")
+        for s in range(5)
+    ]
+    results = evaluate_claims(runs)
+    for name in ("a1", "a2", "b2", "d (dqn)"):
+        claim = _claim(results, name)
+        assert (claim.verdict, claim.measured) == (INCONCLUSIVE, NOT_AT_BUDGET)
+    assert _claim(results, "b1").measured != NOT_AT_BUDGET  # convergence is measured
+
+
+def test_normalizing_gives_every_task_a_typical_value_of_one():
+    x, y = normalized([[10.0, 30.0], [0.0]], [[20.0], [0.0]])
+    assert x == [[0.5, 1.5], [0.0]] and y == [[1.0], [0.0]]
+
+
+def test_a_task_with_large_numbers_no_longer_decides_the_pooled_comparison():
+    """Scheme none's episodes are 10x the others': unnormalized, the trim over pooled
+    runs keeps mostly them; normalized, the three ending schemes where x is faster
+    carry the verdict, as three of four tasks should."""
+    runs = []
+    for seed in range(5):
+        runs.append(_run("dqn-noreplay", "none", seed, episodes=300 + seed))
+        runs.append(_run("dqn", "none", seed, episodes=290 + seed))  # dqn a bit faster here
+        for scheme in SCHEMES[1:]:
+            runs.append(_run("dqn-noreplay", scheme, seed, episodes=10 + seed))
+            runs.append(_run("dqn", scheme, seed, episodes=20 + seed))
+    b1 = _claim(evaluate_claims(runs), "b1")
+    assert b1.verdict == SUPPORTED and "normalized difference over 4 tasks" in b1.measured
