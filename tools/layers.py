@@ -26,13 +26,14 @@ LAYERS: dict[str, int] = {
     "scenario": 3,
     "task": 4,
     "agents": 5,
-    "run": 6,
-    "scr": 6,
-    "bench": 7,
-    "report": 8,
-    "cli": 9,
+    "fast": 6,
+    "run": 7,
+    "scr": 7,
+    "bench": 8,
+    "report": 9,
+    "cli": 10,
 }
-TOP = 10
+TOP = 11
 #: What each layer holds, for the diagram.
 ROLES: dict[str, str] = {
     "core": "errors, strict JSON, name lookups, input paths, safe XML, version, source digest",
@@ -41,6 +42,7 @@ ROLES: dict[str, str] = {
     "scenario": "XML read/write, XSD, checks of meaning, bundled scenarios",
     "task": "SCR sensors, feature sets, rewards, termination, metrics, env, render",
     "agents": "Q-learning, SB3 agents, tiles, hyperparameters, scripted drivers",
+    "fast": "the compiled, batched fast path: ego, sensors, rewards, schemes, opponents",
     "run": "train, the one evaluation, learning curve, checkpoints, run directory, provenance",
     "scr": "SCR protocol, UDP server, client",
     "bench": "suites, cells, executors, runner, records read as runs",

@@ -1,0 +1,242 @@
+"""The fast path's envs: a batch of N independent envs of one scenario, stepped at once.
+
+:class:`FastVecEnv` holds every env's state in arrays and advances them all with one
+compiled call (:func:`lkbench.fast.kernels.step_envs`). Its Track comes from the
+scenario through its own backend (highway-env's road, SUMO's network built by
+netconvert), so the fast path drives the reference path's geometry; the ego's start
+and the opponents' placement are the backends' own code (``BackendBase``), drawn from
+each env's generator in the backend's order, so that an env reset with seed k starts
+as the reference env reset with seed k does.
+
+:class:`FastEnv` is one of them as a gymnasium env with the SCR state in ``info``:
+the scripted drivers and :func:`lkbench.run.evaluation.evaluate` run on it unchanged
+(the equivalence checks do).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench import scenario as scenario_io
+from lkbench.backends import make_backend
+from lkbench.backends.base import BackendBase
+from lkbench.core.errors import InputError
+from lkbench.fast import kernels as k
+from lkbench.scenario import Scenario
+from lkbench.task.env import ACTION_HIGH, ACTION_LOW
+from lkbench.task.features import feature_set
+from lkbench.task.rewards import DEFAULT_REWARD, reward_function
+from lkbench.task.sensors import SCRState
+from lkbench.task.termination import termination as termination_scheme
+
+
+class FastVecEnv:
+    """``num_envs`` independent envs of one scenario, one compiled step for all.
+
+    ``reset_env(e, seed)`` starts env e's next episode (a seed starts its generator
+    anew, None continues it, as gymnasium's ``reset``); ``step(actions)`` advances every
+    env one policy step and returns (obs, reward, terminated, truncated, cause codes):
+    an ended env stays where it ended until it is reset.
+    """
+
+    def __init__(
+        self,
+        scenario: str | Path | Scenario,
+        num_envs: int,
+        termination: str = "none",
+        reward: str = DEFAULT_REWARD,
+        features: str | None = None,
+        max_steps: int | None = None,
+    ) -> None:
+        sc = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
+        if sc.vehicle.model != "dynamic":
+            raise InputError(
+                f"{sc.name}: the fast path drives the dynamic vehicle model only "
+                f"(this scenario's is {sc.vehicle.model!r}: use the reference path)"
+            )
+        if sc.sensors.noisy:
+            raise InputError(f"{sc.name}: noisy sensors are not on the fast path")
+        self.scenario = sc
+        self.num_envs = num_envs
+        self.termination = termination_scheme(termination)
+        self.reward_fn = reward_function(reward)
+        self.features = feature_set(features or sc.sensors.features)
+        episode = sc.episode
+        self.max_steps = max_steps or episode.max_steps
+        backend = make_backend(sc)  # the scenario's own geometry; no simulation runs
+        try:
+            self.track = backend.track
+            self.lanes = backend.lane_count
+        finally:
+            backend.close()
+        self._placement = BackendBase(sc, self.track, self.lanes)
+        self._sumo_seed_first = sc.backend == "sumo"  # SumoBackend draws its seed first
+        self._compile_constants()
+        n, opponents = num_envs, sc.opponents.count
+        self.car = np.zeros((n, 9))
+        self.gear = np.zeros(n, dtype=np.int64)
+        self.rpm = np.zeros(n)
+        self.lap = np.zeros((n, 7))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.damage = np.zeros(n)
+        self.contact = np.zeros(n, dtype=np.bool_)
+        self.opp = np.zeros((n, opponents, 3))
+        self.target = np.zeros((n, opponents))
+        self.opp_xy = np.zeros((n, opponents, 3))
+        self.scr = np.zeros((n, k.SCR_SIZE))
+        self.obs = np.zeros((n, self.features.size), dtype=np.float32)
+        self.reward = np.zeros(n)
+        self.cause = np.zeros(n, dtype=np.int64)
+        self._ux = np.zeros((n, 19))
+        self._uy = np.zeros((n, 19))
+        self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
+
+    def _compile_constants(self) -> None:
+        """The Track, the vehicle and the task as the kernel's arrays."""
+        t = self.track
+        self._tr = np.ascontiguousarray(
+            np.stack(
+                [
+                    t.points[:, 0], t.points[:, 1], np.roll(t.points, -1, 0)[:, 0] - t.points[:, 0],
+                    np.roll(t.points, -1, 0)[:, 1] - t.points[:, 1], t.segment_lengths, t.s,
+                    t.headings, t.widths / 2.0, t.curvature, t.is_curve.astype(float),
+                ]
+            )
+        )  # fmt: skip
+        rays = t.rays
+        self._edges = np.ascontiguousarray(
+            np.stack([rays._sx, rays._sy, rays._dx, rays._dy, rays._half])
+        )
+        self._first_l = np.asarray(rays._first_left, dtype=np.int64)
+        self._first_r = np.asarray(rays._first_right, dtype=np.int64)
+        self._n_left = int(rays._n_left)
+        self._widths = np.ascontiguousarray(t.widths)
+        self._beams = -np.radians(np.asarray(self.scenario.sensors.beams_deg, dtype=float))
+        v = self.scenario.vehicle
+        self._vehicle = v.vector()
+        wheels = (v.idle_rpm, v.wheel_radius, v.final_drive, v.drive_front_share)
+        self._pv = np.array([*wheels, v.grip, v.off_road_grip])
+        self._upshift = np.asarray(v.upshift_kmh, dtype=float)
+        self._ratios = np.asarray(v.gear_ratios, dtype=float)
+        ep = self.scenario.episode
+        substeps = ep.simulation_frequency // ep.policy_frequency
+        self._episode = np.array(
+            [1.0 / ep.simulation_frequency, substeps, v.physics_dt, ep.policy_dt, self.max_steps]
+        )
+        term, reward = self.termination, self.reward_fn
+        self._task = np.array(
+            [
+                k.REWARD_CODES[reward.name], math.nan if reward.ending is None else reward.ending,
+                term.out_of_track, term.stuck, term.stuck_grace_steps, term.stuck_speed_kmh,
+                term.out_of_track_reward, k.FEATURE_CODES[self.features.name],
+            ],
+            dtype=float,
+        )  # fmt: skip
+
+    def reset_env(self, e: int, seed: int | None = None) -> np.ndarray:
+        """Start env e's next episode; its observation."""
+        if seed is not None:
+            self.rngs[e] = np.random.default_rng(seed)
+        rng = self.rngs[e]
+        if self._sumo_seed_first:
+            rng.integers(2**31 - 1)
+        start = self._placement.start_state()
+        self.car[e] = (
+            start.x, start.y, start.yaw, start.speed, start.lateral_speed, start.yaw_rate,
+            start.wheel_front, start.wheel_rear, start.long_accel,
+        )  # fmt: skip
+        self.gear[e], self.rpm[e] = start.gear, start.rpm
+        for j in range(self.opp.shape[1]):
+            s, lane, speed = self._placement.opponent_start(rng, j)
+            self.opp[e, j] = (s, lane, speed)
+            self.target[e, j] = speed
+        self.steps[e], self.damage[e], self.contact[e] = 0, 0.0, False
+        t = self._tr
+        k.place_opponents(e, self.opp, t, self._widths, self.track.length, self.lanes, self.opp_xy)
+        k.sense(e, True, 0.0, self.car, self.gear, self.rpm, self.lap, self.damage, self.opp_xy,
+                t, self._edges, self._first_l, self._first_r, self._n_left, self.track.length,
+                self._beams, self._ux, self._uy, self.scr)  # fmt: skip
+        k.encode(int(self._task[7]), self.scr[e], self.obs[e])
+        self.cause[e] = k.GOES_ON
+        return self.obs[e]
+
+    def reset(self, seeds: list[int | None]) -> np.ndarray:
+        for e, seed in enumerate(seeds):
+            self.reset_env(e, seed)
+        return self.obs
+
+    def step(
+        self, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One policy step of every env (actions: N x 3, clipped into the action box)."""
+        acts = np.ascontiguousarray(actions, dtype=float).reshape(self.num_envs, 3)
+        if not np.isfinite(acts).all():
+            raise ValueError("actions contain NaN or infinity")
+        k.step_envs(
+            acts, self.car, self.gear, self.rpm, self.lap, self.steps, self.damage, self.contact,
+            self.opp, self.target, self.opp_xy, self._tr, self._widths, self._edges,
+            self._first_l, self._first_r, self._n_left, self.track.length, self.lanes,
+            self._beams, self._ux, self._uy, self._vehicle, self._pv, self._upshift,
+            self._ratios, self._episode, self._task, self.scr, self.obs, self.reward, self.cause,
+        )  # fmt: skip
+        ended = self.cause != k.GOES_ON
+        truncated = self.cause == k.TIME_LIMIT
+        return self.obs, self.reward, ended & ~truncated, truncated, self.cause
+
+    def state(self, e: int) -> SCRState:
+        """Env e's SCR state now, as the reference env's ``info["scr"]``."""
+        row = self.scr[e]
+        return SCRState(
+            angle=float(row[k.ANGLE]), trackPos=float(row[k.TRACK_POS]),
+            speedX=float(row[k.SPEED_X]), speedY=float(row[k.SPEED_Y]),
+            track=row[k.TRACK0 : k.OPPONENT0].copy(), opponents=row[k.OPPONENT0 :].copy(),
+            distFromStart=float(row[k.DIST_FROM_START]), distRaced=float(row[k.DIST_RACED]),
+            laps=int(row[k.LAPS]), curLapTime=float(row[k.CUR_LAP_TIME]),
+            lastLapTime=float(row[k.LAST_LAP_TIME]), damage=float(row[k.DAMAGE]),
+            gear=int(row[k.GEAR]), rpm=float(row[k.RPM]),
+            wheelSpinVel=row[k.WHEEL0 : k.WHEEL0 + 4].copy(),
+            x=float(row[k.X]), y=float(row[k.Y]), yaw=float(row[k.YAW]),
+            curvature=float(row[k.CURVATURE]), on_curve=bool(row[k.ON_CURVE]),
+        )  # fmt: skip
+
+    def opponents(self, e: int) -> list[tuple[float, float]]:
+        return [(float(x), float(y)) for x, y, _ in self.opp_xy[e]]
+
+
+class FastEnv(gym.Env[np.ndarray, np.ndarray]):
+    """One fast-path env as a gymnasium env, with the reference env's ``info``
+    (``scr``: the SCRState, ``termination``: the cause's name)."""
+
+    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 5}  # noqa: RUF012
+    render_mode = None
+
+    def __init__(self, scenario: str | Path | Scenario = "racetrack", **options: Any) -> None:
+        self.batch = FastVecEnv(scenario, 1, **options)
+        self.scenario = self.batch.scenario
+        self.termination = self.batch.termination
+        self.features = self.batch.features
+        self.max_steps = self.batch.max_steps
+        self.track = self.batch.track
+        self.action_space = gym.spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
+        self.observation_space = gym.spaces.Box(
+            self.features.low, self.features.high, dtype=np.float32
+        )
+
+    @property
+    def feature_names(self) -> tuple[str, ...]:
+        return self.features.names
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        obs = self.batch.reset_env(0, seed).copy()
+        return obs, {"scr": self.batch.state(0), "termination": None}
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, cause = self.batch.step(np.asarray(action)[None])
+        info = {"scr": self.batch.state(0), "termination": k.CAUSES[int(cause[0])]}
+        return obs[0].copy(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info

@@ -1,0 +1,438 @@
+"""The fast path's compiled step: many independent envs advanced in one call (numba).
+
+One call of :func:`step_envs` is one policy step of every env of a batch, each with its
+own car, opponents, lap bookkeeping and episode counter, and no Python between them.
+The arithmetic is the reference path's, operation for operation, so that a policy
+drives the same trajectory on both (``docs/fast-path.md`` says where they differ):
+
+- the car: :func:`lkbench.world.single_track.integrate` itself, once a simulation step
+  (as the backends call ``VehicleModel.step``), then the automatic gearbox;
+- the SCR sensors over the Track: its projection (the walk from the last index, the
+  global search when the walk ends far from the road), laps by net progress,
+  rangefinders by :func:`lkbench.world.rays.cast_rays`, opponent sectors;
+- rewards and termination schemes, by number (:data:`REWARD_CODES`,
+  :class:`lkbench.task.termination.Termination`'s fields);
+- the opponents: IDM followers on the Track's lanes (highway-env's IDM parameters),
+  which keep their lane; contacts by oriented rectangles, counted when they begin.
+
+Every array is a batch of N envs (first axis); ``car`` rows are the single-track
+state ``[x, y, yaw, vx, vy, r, wf, wr, ax]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from lkbench.world.rays import cast_rays
+from lkbench.world.single_track import integrate
+
+#: The SCR values of an env after a step (row of ``scr``), in this order.
+SCR_FIELDS = (
+    "angle", "trackPos", "speedX", "speedY", "distFromStart", "distRaced", "laps",
+    "curLapTime", "lastLapTime", "damage", "gear", "rpm", "wheel0", "wheel1", "wheel2",
+    "wheel3", "x", "y", "yaw", "curvature", "on_curve",
+)  # fmt: skip
+(ANGLE, TRACK_POS, SPEED_X, SPEED_Y, DIST_FROM_START, DIST_RACED, LAPS, CUR_LAP_TIME,
+ LAST_LAP_TIME, DAMAGE, GEAR, RPM, WHEEL0) = range(13)  # fmt: skip
+X, Y, YAW, CURVATURE, ON_CURVE = range(16, 21)
+TRACK0 = len(SCR_FIELDS)  # 19 rangefinders, then 36 opponent sectors
+OPPONENT0 = TRACK0 + 19
+SCR_SIZE = OPPONENT0 + 36
+
+#: Causes of an episode's end (``cause`` array); 0: the episode goes on.
+GOES_ON, HORIZONTAL, OUT_OF_TRACK, STUCK, TIME_LIMIT = range(5)
+CAUSES = (None, "horizontal", "out-of-track", "stuck", "time-limit")
+#: Rewards by number (lkbench.task.rewards).
+REWARD_CODES = {"progress": 0, "forward": 1, "centering": 2, "penalised": 3, "penalised-end": 3}
+#: Feature sets by number (lkbench.task.features).
+FEATURE_CODES = {"paper": 0, "lane": 1, "scr29": 2, "scr65": 3}
+FEATURE_SIZES = (2, 23, 29, 65)
+
+SENSOR_RANGE = 200.0
+KMH = 3.6
+TRACK_POS_CLIP = 10.0
+CAR_LENGTH, CAR_WIDTH = 5.0, 2.0
+#: highway-env's IDMVehicle: maximum and comfortable accelerations (m/s^2), jam
+#: distance (m, 5 m plus a car length), time headway (s), exponent.
+IDM_ACC_MAX, IDM_COMFORT_ACC, IDM_COMFORT_DEC = 6.0, 3.0, 5.0
+IDM_DISTANCE, IDM_TIME, IDM_DELTA = 10.0, 1.5, 4.0
+
+
+@njit(cache=True, nogil=True)
+def wrap_angle(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, nogil=True)
+def index_at(ts: np.ndarray, length: float, s: float) -> int:
+    """The Track's ``index_at``: the segment containing arc length s."""
+    return int(np.searchsorted(ts, s % length, side="right")) - 1
+
+
+@njit(cache=True, nogil=True)
+def heading_between(psi: np.ndarray, i: int, t: float) -> float:
+    j = i + 1 if i + 1 < psi.shape[0] else 0
+    a = psi[i]
+    return wrap_angle(a + t * wrap_angle(psi[j] - a))
+
+
+@njit(cache=True, nogil=True)
+def pose_at(tx, ty, tdx, tdy, tlen, ts, psi, length, s, r):
+    """The Track's ``pose_at``: (x, y, heading) at arc length s and offset r."""
+    i = index_at(ts, length, s)
+    t = (s % length - ts[i]) / tlen[i]
+    x = tx[i] + t * tdx[i]
+    y = ty[i] + t * tdy[i]
+    h = heading_between(psi, i, t)
+    return x - r * math.sin(h), y + r * math.cos(h), h
+
+
+@njit(cache=True, nogil=True)
+def _dist2(tx, ty, i, x, y):
+    dx = x - tx[i]
+    dy = y - ty[i]
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, nogil=True)
+def project(tx, ty, tdx, tdy, tlen, ts, psi, half, length, x, y, hint):
+    """The Track's ``project`` (hint < 0: the global search): (s, r, k, heading, half)."""
+    n = tx.shape[0]
+    if hint < 0:
+        i = _global_nearest(tx, ty, x, y)
+    else:
+        i = hint % n
+        d = _dist2(tx, ty, i, x, y)
+        for step in (1, -1):
+            while True:
+                j = (i + step) % n
+                dj = _dist2(tx, ty, j, x, y)
+                if dj >= d:
+                    break
+                i, d = j, dj
+        if _dist2(tx, ty, i, x, y) > (3.0 * half[i] + 10.0) ** 2:
+            i = _global_nearest(tx, ty, x, y)
+    best_d2, best_k, best_t, best_r = math.inf, 0, 0.0, 0.0
+    for k in (i - 1 if i > 0 else n - 1, i):
+        dx, dy, seg = tdx[k], tdy[k], tlen[k]
+        px, py = x - tx[k], y - ty[k]
+        t = (px * dx + py * dy) / (seg * seg)
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        ex, ey = px - t * dx, py - t * dy
+        d2 = ex * ex + ey * ey
+        if d2 < best_d2:
+            best_d2, best_k, best_t, best_r = d2, k, t, (dx * py - dy * px) / seg
+    k, t = best_k, best_t
+    s = ts[k] + t * tlen[k]
+    if s >= length:
+        s -= length
+    j = k + 1 if k + 1 < n else 0
+    hw = half[k] + t * (half[j] - half[k])
+    return s, best_r, k, heading_between(psi, k, t), hw
+
+
+@njit(cache=True, nogil=True)
+def _global_nearest(tx, ty, x, y):
+    best, best_d = 0, math.inf
+    for i in range(tx.shape[0]):
+        d = (tx[i] - x) ** 2 + (ty[i] - y) ** 2
+        if d < best_d:
+            best, best_d = i, d
+    return best
+
+
+@njit(cache=True, nogil=True)
+def shift(car, p_vehicle, upshift, ratios):
+    """The automatic gearbox (``VehicleModel._shift``): (gear, rpm)."""
+    idle, radius, final, drive_front = p_vehicle[0], p_vehicle[1], p_vehicle[2], p_vehicle[3]
+    speed = car[3]
+    if speed < 0.1:
+        return 0, idle
+    kmh = speed * 3.6
+    gear = 1
+    for threshold in upshift:
+        if kmh > threshold:
+            gear += 1
+    rim = radius * (drive_front * car[6] + (1.0 - drive_front) * car[7])
+    rpm_per_mps = 60.0 / (2.0 * math.pi * radius) * final
+    return gear, max(idle, rim * rpm_per_mps * ratios[gear - 1])
+
+
+@njit(cache=True, nogil=True)
+def rectangles_overlap(ax, ay, ah, bx, by, bh):
+    """Whether two car rectangles (CAR_LENGTH x CAR_WIDTH) overlap: separating axes."""
+    dx, dy = bx - ax, by - ay
+    ca, sa, cb, sb = math.cos(ah), math.sin(ah), math.cos(bh), math.sin(bh)
+    axes = ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb))
+    for ux, uy in axes:
+        ra = 0.5 * CAR_LENGTH * abs(ux * ca + uy * sa) + 0.5 * CAR_WIDTH * abs(-ux * sa + uy * ca)
+        rb = 0.5 * CAR_LENGTH * abs(ux * cb + uy * sb) + 0.5 * CAR_WIDTH * abs(-ux * sb + uy * cb)
+        if abs(dx * ux + dy * uy) > ra + rb:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def idm_accel(v, target, gap, leader_v):
+    """highway-env's IDM acceleration behind a leader ``gap`` m ahead (inf: none)."""
+    a = IDM_COMFORT_ACC * (1.0 - (max(v, 0.0) / max(target, 1e-3)) ** IDM_DELTA)
+    if gap < math.inf:
+        star = (
+            IDM_DISTANCE
+            + v * IDM_TIME
+            + v * (v - leader_v) / (2.0 * math.sqrt(IDM_COMFORT_ACC * IDM_COMFORT_DEC))
+        )
+        a -= IDM_COMFORT_ACC * (max(star, 0.0) / max(gap, 1e-3)) ** 2
+    return max(-IDM_ACC_MAX, min(IDM_ACC_MAX, a))
+
+
+@njit(cache=True, nogil=True)
+def lane_offset(ts, widths, length, lanes, s, lane):
+    """``BackendBase.lane_offset``: the centre of lane ``lane`` at s, left of the axis."""
+    hw = widths[index_at(ts, length, s)] / 2.0
+    return -hw + (lane + 0.5) * (2.0 * hw / lanes)
+
+
+@njit(cache=True, nogil=True)
+def sense(
+    e,
+    reset,
+    dt,
+    car,
+    gear,
+    rpm,
+    lap,
+    damage,
+    opp_xy,
+    tr,
+    edges,
+    first_l,
+    first_r,
+    n_left,
+    length,
+    beams,
+    ux,
+    uy,
+    scr,
+):
+    """Env e's SCR state into ``scr[e]`` (the adapter's ``reset``/``read``)."""
+    tx, ty, tdx, tdy, tlen, ts, psi, half = tr[0], tr[1], tr[2], tr[3], tr[4], tr[5], tr[6], tr[7]
+    x, y, yaw = car[e, 0], car[e, 1], car[e, 2]
+    s, r, k, heading, hw = project(
+        tx, ty, tdx, tdy, tlen, ts, psi, half, length, x, y, -1 if reset else int(lap[e, 0])
+    )
+    if reset:
+        lap[e, 0], lap[e, 1] = k, s
+        for j in range(2, 7):
+            lap[e, j] = 0.0
+    else:
+        d = s - lap[e, 1]
+        if d > length / 2.0:
+            d -= length
+        elif d < -length / 2.0:
+            d += length
+        lap[e, 2] += d
+        lap[e, 0], lap[e, 1] = k, s
+        lap[e, 4] += dt
+        laps = int(lap[e, 2] // length)
+        if laps > lap[e, 3]:
+            lap[e, 3] = laps
+            lap[e, 6] = lap[e, 4] - lap[e, 5]
+            lap[e, 5] = lap[e, 4]
+    c, sn = math.cos(yaw), math.sin(yaw)
+    speed, lateral = car[e, 3], car[e, 4]
+    vxw = speed * c - lateral * sn
+    vyw = speed * sn + lateral * c
+    out = scr[e]
+    track_pos = r / hw
+    out[ANGLE] = wrap_angle(heading - yaw)
+    out[TRACK_POS] = track_pos
+    out[SPEED_X] = (vxw * c + vyw * sn) * KMH
+    out[SPEED_Y] = (-vxw * sn + vyw * c) * KMH
+    out[DIST_FROM_START] = s
+    out[DIST_RACED] = lap[e, 2]
+    out[LAPS] = lap[e, 3]
+    out[CUR_LAP_TIME] = lap[e, 4] - lap[e, 5]
+    out[LAST_LAP_TIME] = lap[e, 6]
+    out[DAMAGE] = damage[e]
+    out[GEAR] = gear[e]
+    out[RPM] = rpm[e]
+    out[WHEEL0], out[WHEEL0 + 1] = car[e, 6], car[e, 6]
+    out[WHEEL0 + 2], out[WHEEL0 + 3] = car[e, 7], car[e, 7]
+    out[X], out[Y], out[YAW] = x, y, yaw
+    out[CURVATURE] = tr[8][k]
+    out[ON_CURVE] = tr[9][k]
+    rays = out[TRACK0:OPPONENT0]
+    if abs(track_pos) > 1.0:
+        rays[:] = -1.0
+    else:
+        for b in range(19):
+            ux[e, b] = math.cos(beams[b] + yaw)
+            uy[e, b] = math.sin(beams[b] + yaw)
+        cast_rays(x, y, ux[e], uy[e], edges[0], edges[1], edges[2], edges[3], edges[4], n_left,
+                  first_l[k], first_r[k], SENSOR_RANGE, rays)  # fmt: skip
+    sectors = out[OPPONENT0:SCR_SIZE]
+    sectors[:] = SENSOR_RANGE
+    for j in range(opp_xy.shape[1]):
+        dx, dy = opp_xy[e, j, 0] - x, opp_xy[e, j, 1] - y
+        dist = math.hypot(dx, dy)
+        if dist >= SENSOR_RANGE:
+            continue
+        bearing = wrap_angle(yaw - math.atan2(dy, dx))
+        sector = int((math.degrees(bearing) + 180.0) // 10.0) % 36
+        if dist < sectors[sector]:
+            sectors[sector] = dist
+    return hw
+
+
+@njit(cache=True, nogil=True)
+def place_opponents(e, opp, tr, widths, length, lanes, opp_xy):
+    """Opponents' world poses (centre, heading) from their arc length and lane."""
+    for j in range(opp.shape[1]):
+        s, lane = opp[e, j, 0], opp[e, j, 1]
+        off = lane_offset(tr[5], widths, length, lanes, s, lane)
+        x, y, h = pose_at(tr[0], tr[1], tr[2], tr[3], tr[4], tr[5], tr[6], length, s, off)
+        opp_xy[e, j, 0], opp_xy[e, j, 1], opp_xy[e, j, 2] = x, y, h
+
+
+@njit(cache=True, nogil=True)
+def move_opponents(e, dt, opp, target, ego_s, ego_lane, ego_v, tr, widths, length, lanes):
+    """One simulation step of IDM followers in their lanes: every acceleration from the
+    same instant (highway-env's act, then step), positions with the old speed."""
+    k = opp.shape[1]
+    acc = np.empty(k)
+    for j in range(k):
+        s, lane, v = opp[e, j, 0], opp[e, j, 1], opp[e, j, 2]
+        gap, leader_v = math.inf, 0.0
+        for q in range(k + 1):
+            if q == j:
+                continue
+            if q < k:
+                if opp[e, q, 1] != lane:
+                    continue
+                qs, qv = opp[e, q, 0], opp[e, q, 2]
+            else:
+                if ego_lane != lane:
+                    continue
+                qs, qv = ego_s, ego_v
+            ahead = (qs - s) % length
+            if ahead < gap:
+                gap, leader_v = ahead, qv
+        acc[j] = idm_accel(v, target[e, j], gap, leader_v)
+    for j in range(k):
+        s, lane, v = opp[e, j, 0], opp[e, j, 1], opp[e, j, 2]
+        off = lane_offset(tr[5], widths, length, lanes, s, lane)
+        stretch = 1.0 - tr[8][index_at(tr[5], length, s)] * off  # a lane's arc per axis arc
+        opp[e, j, 0] = (s + v * dt / max(stretch, 0.1)) % length
+        opp[e, j, 2] = max(0.0, v + acc[j] * dt)
+
+
+@njit(cache=True, nogil=True)
+def reward_of(code, out):
+    """The reward formula (lkbench.task.rewards) of a state."""
+    v, a, tp = out[SPEED_X], out[ANGLE], out[TRACK_POS]
+    progress = (v * math.cos(a) - abs(v * math.sin(a)) - v * abs(tp)) / 100.0
+    if code == 1:
+        return v * math.cos(a) / 100.0
+    if code == 2:
+        return progress - 0.1 * tp * tp
+    if code == 3:
+        return progress - 1.0 * ((abs(tp) > 1.0) + (v < 5.0))
+    return progress
+
+
+@njit(cache=True, nogil=True)
+def cause_of(out, step, out_of_track, stuck, grace, stuck_kmh):
+    if out_of_track and abs(out[TRACK_POS]) > 1.0:
+        return OUT_OF_TRACK
+    if abs(out[ANGLE]) >= math.pi / 2 and abs(out[TRACK_POS]) <= 1.0:
+        return HORIZONTAL
+    if stuck and step >= grace and out[SPEED_X] < stuck_kmh:
+        return STUCK
+    return GOES_ON
+
+
+@njit(cache=True, nogil=True)
+def encode(code, out, obs):
+    """The feature set's observation (lkbench.task.features), float32."""
+    tp = max(-TRACK_POS_CLIP, min(TRACK_POS_CLIP, out[TRACK_POS]))
+    if code == 0:
+        obs[0], obs[1] = tp, out[SPEED_X] / 300.0
+        return
+    if code == 1:
+        obs[0], obs[1] = out[ANGLE] / math.pi, tp
+        obs[2], obs[3] = out[SPEED_X] / 300.0, out[SPEED_Y] / 300.0
+        for b in range(19):
+            obs[4 + b] = out[TRACK0 + b] / SENSOR_RANGE
+        return
+    obs[0] = out[ANGLE] / math.pi
+    for b in range(19):
+        obs[1 + b] = out[TRACK0 + b] / SENSOR_RANGE
+    obs[20], obs[21], obs[22] = tp, out[SPEED_X] / 300.0, out[SPEED_Y] / 300.0
+    obs[23] = 0.0
+    for w in range(4):
+        obs[24 + w] = out[WHEEL0 + w] / 100.0
+    obs[28] = out[RPM] / 10000.0
+    if code == 3:
+        for q in range(36):
+            obs[29 + q] = out[OPPONENT0 + q] / SENSOR_RANGE
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target, opp_xy, tr,
+              widths, edges, first_l, first_r, n_left, length, lanes, beams, ux, uy, vehicle,
+              pv, upshift, ratios, episode, task, scr, obs, reward, cause):  # fmt: skip
+    """One policy step of every env: actions (N, 3) -> scr, obs, reward, cause.
+
+    ``pv``: idle rpm, wheel radius, final drive, front drive share, grip, off-road grip;
+    ``episode``: simulation dt, simulation steps per policy step, physics dt, policy
+    dt, max steps; ``task``: reward code, ending reward (nan: none), out-of-track end,
+    stuck end, stuck grace steps, stuck km/h, out-of-track reward, feature code."""
+    sim_dt, substeps, physics_dt, policy_dt, max_steps = (
+        episode[0], int(episode[1]), episode[2], episode[3], int(episode[4])
+    )  # fmt: skip
+    for e in prange(car.shape[0]):
+        steer = min(max(actions[e, 0], -1.0), 1.0)
+        accel = min(max(actions[e, 1], 0.0), 1.0)
+        brake = min(max(actions[e, 2], 0.0), 1.0)
+        off_road = abs(scr[e, TRACK_POS]) > 1.0
+        grip = pv[4] * (pv[5] if off_road else 1.0)
+        # the ego's place for the opponents' car following: the last state's
+        ego_s = scr[e, DIST_FROM_START]
+        half = tr[7][index_at(tr[5], length, ego_s)]
+        ego_lane = int((scr[e, TRACK_POS] * half + half) // (2.0 * half / lanes))
+        ego_lane = min(max(ego_lane, 0), lanes - 1)
+        for _ in range(substeps):
+            move_opponents(e, sim_dt, opp, target, ego_s, ego_lane, car[e, 3], tr, widths,
+                           length, lanes)  # fmt: skip
+            integrate(car[e], steer, accel, brake, sim_dt, physics_dt, grip, off_road, vehicle)
+            gear[e], rpm[e] = shift(car[e], pv, upshift, ratios)
+            place_opponents(e, opp, tr, widths, length, lanes, opp_xy)
+            touching = False
+            for j in range(opp.shape[1]):
+                near = (opp_xy[e, j, 0] - car[e, 0]) ** 2 + (opp_xy[e, j, 1] - car[e, 1]) ** 2
+                touching = touching or (
+                    near < (CAR_LENGTH + CAR_WIDTH) ** 2
+                    and rectangles_overlap(car[e, 0], car[e, 1], car[e, 2], opp_xy[e, j, 0],
+                                           opp_xy[e, j, 1], opp_xy[e, j, 2])
+                )  # fmt: skip
+            if touching and not contact[e]:
+                damage[e] += 1.0
+            contact[e] = touching
+        steps[e] += 1
+        sense(e, False, policy_dt, car, gear, rpm, lap, damage, opp_xy, tr, edges, first_l,
+              first_r, n_left, length, beams, ux, uy, scr)  # fmt: skip
+        c = cause_of(scr[e], steps[e], task[2] > 0, task[3] > 0, task[4], task[5])
+        r = reward_of(int(task[0]), scr[e])
+        if c != GOES_ON and not math.isnan(task[1]):
+            r = task[1]  # the reward's own ending (penalised-end)
+        elif c == OUT_OF_TRACK:
+            r = task[6]
+        if c == GOES_ON and steps[e] >= max_steps:
+            c = TIME_LIMIT
+        reward[e] = r
+        cause[e] = c
+        encode(int(task[7]), scr[e], obs[e])

@@ -1,0 +1,121 @@
+"""The fast path against the reference path (real highway-env, real libsumo).
+
+Without opponents the two compute the same numbers operation for operation: every
+SCR state, observation, reward and end of an episode is equal, bit for bit. With
+opponents they differ by design (IDM followers that keep their lane against
+highway-env's IDM with lane changes and SUMO's Krauss): docs/fast-path.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from lkbench import scenario as scenario_io
+from lkbench.agents.scripted import make_policy
+from lkbench.core.errors import InputError
+from lkbench.fast.env import FastEnv, FastVecEnv
+from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.features import FEATURE_SETS
+from lkbench.task.rewards import REWARDS
+from lkbench.task.termination import TERMINATIONS
+
+STEPS = 400
+
+
+def _alone(name: str):
+    """The bundled scenario without its opponents."""
+    sc = scenario_io.load(name)
+    return dataclasses.replace(sc, opponents=dataclasses.replace(sc.opponents, count=0))
+
+
+def _drive(env, policy, seed: int, steps: int, actions=None):
+    """(obs, reward, terminated, truncated, info) of every step of one episode."""
+    obs, info = env.reset(seed=seed)
+    out = [(obs, 0.0, False, False, info)]
+    for k in range(steps):
+        action = policy.act(obs, info["scr"]) if actions is None else actions[k]
+        obs, reward, terminated, truncated, info = env.step(action)
+        out.append((obs, reward, terminated, truncated, info))
+        if terminated or truncated:
+            break
+    return out
+
+
+def _assert_same(reference, fast):
+    assert len(reference) == len(fast)
+    for k, (a, b) in enumerate(zip(reference, fast, strict=True)):
+        assert np.array_equal(a[0], b[0]), f"observation of step {k}"
+        assert a[1:4] == b[1:4], f"reward or end of step {k}"
+        assert a[4]["scr"] == b[4]["scr"], f"SCR state of step {k}"
+        assert a[4]["termination"] == b[4]["termination"], f"cause of step {k}"
+
+
+@pytest.mark.parametrize("name", scenario_io.bundled_names())
+def test_the_centerline_driver_drives_the_same_trajectory_on_both_paths(name):
+    sc = _alone(name)
+    runs = []
+    for env in (LaneKeepingEnv(sc), FastEnv(sc)):
+        policy = make_policy("centerline", env.track, env.scenario.vehicle, 0)
+        runs.append(_drive(env, policy, 1_000_000, STEPS))
+    _assert_same(*runs)
+
+
+@pytest.mark.parametrize("scheme", sorted(TERMINATIONS))
+@pytest.mark.parametrize("reward", sorted(REWARDS))
+def test_rewards_and_schemes_end_and_pay_the_same(scheme, reward):
+    """Random actions (they leave the road, spin and stop): every scheme's ends and
+    every reward's values, step for step."""
+    actions = np.random.default_rng(7).uniform([-1, 0, 0], [1, 1, 0.3], size=(STEPS, 3))
+    runs = [
+        _drive(cls(_alone("racetrack"), termination=scheme, reward=reward), None, 3, STEPS, actions)
+        for cls in (LaneKeepingEnv, FastEnv)
+    ]
+    _assert_same(*runs)
+
+
+@pytest.mark.parametrize("features", sorted(FEATURE_SETS))
+def test_every_feature_set_observes_the_same(features):
+    actions = np.random.default_rng(1).uniform([-0.3, 0.3, 0], [0.3, 1, 0], size=(200, 3))
+    runs = [
+        _drive(cls(_alone("sumo-oval"), features=features), None, 5, 200, actions)
+        for cls in (LaneKeepingEnv, FastEnv)
+    ]
+    _assert_same(*runs)
+
+
+def test_envs_of_a_batch_are_independent():
+    """Env e of a batch of three steps as a batch of one with the same seed and actions."""
+    rng = np.random.default_rng(0)
+    actions = rng.uniform([-1, 0, 0], [1, 1, 1], size=(150, 3, 3))
+    batch = FastVecEnv("racetrack", 3)
+    batch.reset([10, 11, 12])
+    singles = [FastVecEnv("racetrack", 1) for _ in range(3)]
+    for e, single in enumerate(singles):
+        single.reset([10 + e])
+    for step in actions:
+        obs, reward, *_ = batch.step(step)
+        for e, single in enumerate(singles):
+            one_obs, one_reward, *_ = single.step(step[e : e + 1])
+            assert np.array_equal(obs[e], one_obs[0]) and reward[e] == one_reward[0]
+
+
+def test_opponents_start_where_the_reference_backend_puts_them():
+    """Seeded placement draws from the env's generator in the backend's order (on a
+    curve, SUMO's lane shapes lie up to 0.2 m from the Track's offset lines)."""
+    for name, tolerance in (("racetrack", 0.05), ("sumo-oval", 0.3)):
+        reference, fast = LaneKeepingEnv(name), FastEnv(name)
+        reference.reset(seed=42)
+        fast.reset(seed=42)
+        expected = np.array(reference.backend.opponents())
+        assert np.allclose(np.array(fast.batch.opponents(0)), expected, atol=tolerance), name
+        reference.close()
+
+
+def test_the_kinematic_model_stays_on_the_reference_path():
+    sc = scenario_io.load("racetrack")
+    kinematic = dataclasses.replace(sc, vehicle=dataclasses.replace(sc.vehicle, model="kinematic"))
+    with pytest.raises(InputError, match="dynamic vehicle model only"):
+        FastEnv(kinematic)
