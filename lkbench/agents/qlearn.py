@@ -31,6 +31,13 @@ MODEL_FILE = "qlearn.npz"
 RNG_FILE = "rng.json"
 
 
+def linear_epsilon(p: QLearningParams, step: int, total_steps: int) -> float:
+    """Linear from epsilon_start to epsilon_end over epsilon_fraction of the budget."""
+    span = max(1.0, p.epsilon_fraction * total_steps)
+    frac = min(1.0, step / span)
+    return p.epsilon_start + frac * (p.epsilon_end - p.epsilon_start)
+
+
 class QLearningAgent:
     """Tile-coded linear Q-learning over action tiles."""
 
@@ -54,11 +61,7 @@ class QLearningAgent:
         return self.actions.action(int(np.argmax(self.q_values(observation))))
 
     def _epsilon(self, step: int, total_steps: int) -> float:
-        """Linear from epsilon_start to epsilon_end over epsilon_fraction of the budget."""
-        p = self.params
-        span = max(1.0, p.epsilon_fraction * total_steps)
-        frac = min(1.0, step / span)
-        return p.epsilon_start + frac * (p.epsilon_end - p.epsilon_start)
+        return linear_epsilon(self.params, step, total_steps)
 
     def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
         p = self.params

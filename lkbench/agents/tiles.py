@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -49,6 +50,11 @@ class ActionTiles:
     @property
     def n(self) -> int:
         return len(self._table)
+
+    @property
+    def table(self) -> np.ndarray:
+        """(steer, accel, brake) of every tile, row by index (a copy)."""
+        return self._table.copy()
 
     def action(self, index: int) -> np.ndarray:
         """The SCR action (steer, accel, brake) of tile ``index``."""
@@ -120,6 +126,16 @@ class StateTiles:
     def active(self, obs: np.ndarray) -> np.ndarray:
         """Indices of the active tiles (one per tiling)."""
         return self.coder.active(np.clip(obs[self._index], self._low, self._high))
+
+    def arrays(self) -> tuple[Any, ...]:
+        """The coding as arrays, for compiled code (:mod:`lkbench.fast.qlearn`): the
+        entries' indices, their low and high bounds, the coder's scale, offsets,
+        tiling ids, hash multipliers and table size."""
+        c = self.coder
+        return (
+            self._index.astype(np.int64), self._low, self._high, c.scale, c._offsets,
+            c._tiling_ids, c._mult, np.int64(c.size),
+        )  # fmt: skip
 
     def binary(self, obs: np.ndarray) -> np.ndarray:
         """The state as a float32 vector of ``size`` entries, 1 on the active tiles."""

@@ -16,6 +16,7 @@ the scripted drivers and :func:`lkbench.run.evaluation.evaluate` run on it uncha
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,14 +42,15 @@ class FastVecEnv:
     ``reset_env(e, seed)`` starts env e's next episode (a seed starts its generator
     anew, None continues it, as gymnasium's ``reset``); ``step(actions)`` advances every
     env one policy step and returns (obs, reward, terminated, truncated, cause codes):
-    an ended env stays where it ended until it is reset.
+    an ended env stays where it ended until it is reset. ``termination`` is one scheme
+    for all, or one per env (a batch may train every scheme at once).
     """
 
     def __init__(
         self,
         scenario: str | Path | Scenario,
         num_envs: int,
-        termination: str = "none",
+        termination: str | Sequence[str] = "none",
         reward: str = DEFAULT_REWARD,
         features: str | None = None,
         max_steps: int | None = None,
@@ -63,7 +65,11 @@ class FastVecEnv:
             raise InputError(f"{sc.name}: noisy sensors are not on the fast path")
         self.scenario = sc
         self.num_envs = num_envs
-        self.termination = termination_scheme(termination)
+        names = [termination] * num_envs if isinstance(termination, str) else list(termination)
+        if len(names) != num_envs:
+            raise InputError(f"{len(names)} termination schemes for {num_envs} envs")
+        self.terminations = [termination_scheme(name) for name in names]
+        self.termination = self.terminations[0]
         self.reward_fn = reward_function(reward)
         self.features = feature_set(features or sc.sensors.features)
         episode = sc.episode
@@ -108,13 +114,7 @@ class FastVecEnv:
                 ]
             )
         )  # fmt: skip
-        rays = t.rays
-        self._edges = np.ascontiguousarray(
-            np.stack([rays._sx, rays._sy, rays._dx, rays._dy, rays._half])
-        )
-        self._first_l = np.asarray(rays._first_left, dtype=np.int64)
-        self._first_r = np.asarray(rays._first_right, dtype=np.int64)
-        self._n_left = int(rays._n_left)
+        self._edges, self._first_l, self._first_r, self._n_left = t.rays.arrays()
         self._widths = np.ascontiguousarray(t.widths)
         self._beams = -np.radians(np.asarray(self.scenario.sensors.beams_deg, dtype=float))
         v = self.scenario.vehicle
@@ -128,12 +128,16 @@ class FastVecEnv:
         self._episode = np.array(
             [1.0 / ep.simulation_frequency, substeps, v.physics_dt, ep.policy_dt, self.max_steps]
         )
-        term, reward = self.termination, self.reward_fn
+        reward = self.reward_fn
         self._task = np.array(
             [
-                k.REWARD_CODES[reward.name], math.nan if reward.ending is None else reward.ending,
-                term.out_of_track, term.stuck, term.stuck_grace_steps, term.stuck_speed_kmh,
-                term.out_of_track_reward, k.FEATURE_CODES[self.features.name],
+                [
+                    k.REWARD_CODES[reward.name],
+                    math.nan if reward.ending is None else reward.ending,
+                    term.out_of_track, term.stuck, term.stuck_grace_steps, term.stuck_speed_kmh,
+                    term.out_of_track_reward, k.FEATURE_CODES[self.features.name],
+                ]
+                for term in self.terminations
             ],
             dtype=float,
         )  # fmt: skip
@@ -161,7 +165,7 @@ class FastVecEnv:
         k.sense(e, True, 0.0, self.car, self.gear, self.rpm, self.lap, self.damage, self.opp_xy,
                 t, self._edges, self._first_l, self._first_r, self._n_left, self.track.length,
                 self._beams, self._ux, self._uy, self.scr)  # fmt: skip
-        k.encode(int(self._task[7]), self.scr[e], self.obs[e])
+        k.encode(int(self._task[e, 7]), self.scr[e], self.obs[e])
         self.cause[e] = k.GOES_ON
         return self.obs[e]
 

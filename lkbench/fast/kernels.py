@@ -389,8 +389,9 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
 
     ``pv``: idle rpm, wheel radius, final drive, front drive share, grip, off-road grip;
     ``episode``: simulation dt, simulation steps per policy step, physics dt, policy
-    dt, max steps; ``task``: reward code, ending reward (nan: none), out-of-track end,
-    stuck end, stuck grace steps, stuck km/h, out-of-track reward, feature code."""
+    dt, max steps; ``task`` (a row per env): reward code, ending reward (nan: none),
+    out-of-track end, stuck end, stuck grace steps, stuck km/h, out-of-track reward,
+    feature code."""
     sim_dt, substeps, physics_dt, policy_dt, max_steps = (
         episode[0], int(episode[1]), episode[2], episode[3], int(episode[4])
     )  # fmt: skip
@@ -425,14 +426,15 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
         steps[e] += 1
         sense(e, False, policy_dt, car, gear, rpm, lap, damage, opp_xy, tr, edges, first_l,
               first_r, n_left, length, beams, ux, uy, scr)  # fmt: skip
-        c = cause_of(scr[e], steps[e], task[2] > 0, task[3] > 0, task[4], task[5])
-        r = reward_of(int(task[0]), scr[e])
-        if c != GOES_ON and not math.isnan(task[1]):
-            r = task[1]  # the reward's own ending (penalised-end)
+        tk = task[e]
+        c = cause_of(scr[e], steps[e], tk[2] > 0, tk[3] > 0, tk[4], tk[5])
+        r = reward_of(int(tk[0]), scr[e])
+        if c != GOES_ON and not math.isnan(tk[1]):
+            r = tk[1]  # the reward's own ending (penalised-end)
         elif c == OUT_OF_TRACK:
-            r = task[6]
+            r = tk[6]
         if c == GOES_ON and steps[e] >= max_steps:
             c = TIME_LIMIT
         reward[e] = r
         cause[e] = c
-        encode(int(task[7]), scr[e], obs[e])
+        encode(int(tk[7]), scr[e], obs[e])

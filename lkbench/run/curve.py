@@ -93,15 +93,20 @@ class LearningCurve(gym.Wrapper):
         return self.env.reset(**kwargs)
 
     def _write(self) -> None:
-        with self._path.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS)
-            writer.writeheader()
-            writer.writerows(self.rows)
+        write_curve(self._path, self.rows)
 
     def close(self) -> None:
         if self._eval_env is not None:
             self._eval_env.close()
         super().close()
+
+
+def write_curve(path: Path, rows: list[dict[str, Any]]) -> None:
+    """curve.csv: every point measured so far (rewritten as each is added)."""
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=CURVE_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def read_curve(path: Path) -> list[dict[str, Any]]:

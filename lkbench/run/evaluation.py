@@ -12,6 +12,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.metrics import EpisodeMetrics
 from lkbench.task.render import write_video
 from lkbench.task.sensors import SCRState
+
+if TYPE_CHECKING:
+    from lkbench.fast.env import FastEnv
 
 #: Seeds of evaluation episode k: fixed, and disjoint from training seeds (< 10^6).
 EVAL_SEED_BASE = 1_000_000
@@ -59,7 +63,7 @@ StepHook = Callable[[int, SCRState], None]
 
 
 def run_episode(
-    env: LaneKeepingEnv,
+    env: LaneKeepingEnv | FastEnv,
     policy: Policy,
     seed: int,
     max_steps: int | None = None,
@@ -116,7 +120,7 @@ def run_episode(
 
 
 def evaluate(
-    env: LaneKeepingEnv,
+    env: LaneKeepingEnv | FastEnv,
     policy: Policy,
     episodes: int = 3,
     out: Path | None = None,
@@ -170,14 +174,14 @@ def evaluate(
     return result
 
 
-def _frame(env: LaneKeepingEnv) -> np.ndarray:
+def _frame(env: LaneKeepingEnv | FastEnv) -> np.ndarray:
     frame = env.render()
-    if frame is None:
+    if not isinstance(frame, np.ndarray):  # the fast path draws no frames
         raise InputError("frames need an env made with render_mode='rgb_array'")
     return frame
 
 
-def _check_observations(env: LaneKeepingEnv, policy: Policy) -> None:
+def _check_observations(env: LaneKeepingEnv | FastEnv, policy: Policy) -> None:
     """Refuse a trained agent on an env whose observation has other entries (another
     feature set): it would read every entry as the one it learned in its place."""
     trained_on = getattr(policy, "feature_names", None)

@@ -30,6 +30,7 @@ from lkbench.run.curve import LearningCurve, curve_steps, read_curve
 from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir
+from lkbench.scenario import Scenario
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.metrics import EpisodeMetrics
 from lkbench.task.rewards import DEFAULT_REWARD
@@ -75,16 +76,22 @@ class TrainConfig:
     """Evaluation episodes of each curve point."""
 
 
-def make_env(
-    cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
-) -> LaneKeepingEnv:
-    """The env of a run configuration (optionally on another scenario, or rendering)."""
-    c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
+def run_scenario(c: dict[str, Any], scenario: str | None = None) -> Scenario:
+    """The scenario a run configuration drives (or ``scenario``), with its learned laps."""
     sc = scenario_io.load(scenario or c["scenario"])
     if c.get("learned_laps"):
         sc = dataclasses.replace(
             sc, episode=dataclasses.replace(sc.episode, learned_laps=c["learned_laps"])
         )
+    return sc
+
+
+def make_env(
+    cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
+) -> LaneKeepingEnv:
+    """The env of a run configuration (optionally on another scenario, or rendering)."""
+    c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
+    sc = run_scenario(c, scenario)
     return LaneKeepingEnv(
         sc,
         termination=c["termination"],
@@ -93,6 +100,36 @@ def make_env(
         max_steps=c.get("max_episode_steps"),
         render_mode=render_mode,
     )
+
+
+class EpisodeRows:
+    """episodes.csv, written a row at a time (flushed: a killed run keeps its rows)."""
+
+    def __init__(self, path: Path, kept: list[dict[str, Any]] | None = None) -> None:
+        self._file = path.open("w", newline="")
+        self._writer = csv.DictWriter(self._file, fieldnames=EPISODE_FIELDS)
+        self._writer.writeheader()
+        self._writer.writerows(kept or [])
+        self._file.flush()
+
+    def write(self, row: dict[str, Any]) -> None:
+        self._writer.writerow(row)
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def episode_row(
+    summary: dict[str, Any], episode: int, total_steps: int, wall_time_s: float
+) -> dict[str, Any]:
+    """An episodes.csv row: the episode's metrics, its index, the steps so far."""
+    row = {k: v for k, v in summary.items() if k in EPISODE_FIELDS}
+    return row | {
+        "episode": episode,
+        "total_steps": total_steps,
+        "wall_time_s": round(wall_time_s, 3),
+    }
 
 
 class EpisodeLog(gym.Wrapper):
@@ -110,11 +147,7 @@ class EpisodeLog(gym.Wrapper):
         """``kept``: the rows of a resumed run's finished episodes (rewritten first,
         dropping any row after its checkpoint), at ``total_steps`` and ``wall_time_s``."""
         super().__init__(env)
-        self._file = path.open("w", newline="")
-        self._writer = csv.DictWriter(self._file, fieldnames=EPISODE_FIELDS)
-        self._writer.writeheader()
-        self._writer.writerows(kept or [])
-        self._file.flush()
+        self._rows = EpisodeRows(path, kept)
         self._on_episode = on_episode
         self._episode = len(kept or [])
         self._total_steps = total_steps
@@ -145,21 +178,17 @@ class EpisodeLog(gym.Wrapper):
         self._metrics.update(info["scr"], float(action[0]), float(reward), info["termination"])
         self.ended = terminated or truncated
         if self.ended:
-            row = {k: v for k, v in self._metrics.summary().items() if k in EPISODE_FIELDS}
-            row.update(
-                episode=self._episode,
-                total_steps=self._total_steps,
-                wall_time_s=round(time.perf_counter() - self._start, 3),
+            row = episode_row(
+                self._metrics.summary(), self._episode, self._total_steps, self.wall_time_s
             )
-            self._writer.writerow(row)
-            self._file.flush()
+            self._rows.write(row)
             if self._on_episode is not None:
                 self._on_episode(row)
             self._episode += 1
         return obs, reward, terminated, truncated, info
 
     def close(self) -> None:
-        self._file.close()
+        self._rows.close()
         super().close()
 
 
@@ -206,17 +235,7 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     run.summary.unlink(missing_ok=True)
     if state is None:
-        resolved = dataclasses.asdict(config) | {
-            "out": str(out),
-            "steps": total,
-            "scenario_file": env.scenario.source,
-            "features": env.features.name,
-            "learned_laps": env.scenario.episode.learned_laps,
-            "max_episode_steps": env.max_steps,
-            "hyperparameters": dataclasses.asdict(params),
-            "sensor_convention": SENSOR_CONVENTION,
-        }
-        write_json(run.config, resolved | {"run": run_info()})
+        write_json(run.config, resolved_config(config, env, params) | {"run": run_info()})
         kept: list[dict[str, Any]] = []
     else:
         recorded = read_json(run.config)
@@ -273,24 +292,56 @@ def train(
     elapsed = time.perf_counter() - start
     model = agent.save(out)
     checkpoints.remove()
-    summary = {
+    summary = run_summary(
+        config, env.scenario.name, convergence, trained[0], logged.wall_time_s,
+        (trained[0] - start_step) / elapsed, model,
+    )  # fmt: skip
+    write_json(run.summary, summary)
+    return summary
+
+
+def resolved_config(config: TrainConfig, env: Any, params: Any) -> dict[str, Any]:
+    """What config.json records of a run: its configuration with every default made
+    explicit (the budget, the scenario file, the feature set, the episode cap, the
+    resolved hyperparameters) and the sensor convention."""
+    return dataclasses.asdict(config) | {
+        "out": str(config.out),
+        "steps": params.total_steps,
+        "scenario_file": env.scenario.source,
+        "features": env.features.name,
+        "learned_laps": env.scenario.episode.learned_laps,
+        "max_episode_steps": env.max_steps,
+        "hyperparameters": dataclasses.asdict(params),
+        "sensor_convention": SENSOR_CONVENTION,
+    }
+
+
+def run_summary(
+    config: TrainConfig,
+    scenario: str,
+    convergence: Convergence,
+    steps_trained: int,
+    wall_time_s: float,
+    steps_per_s: float,
+    model: Path,
+) -> dict[str, Any]:
+    """summary.json of a finished run: what it trained and when it converged."""
+    return {
         "algo": config.algo,
-        "scenario": env.scenario.name,
+        "scenario": scenario,
         "termination": config.termination,
         "seed": config.seed,
-        "steps": total,
-        "steps_trained": trained[0],
+        "steps": convergence.total_steps,
+        "steps_trained": steps_trained,
         "episodes": convergence.episodes,
         "learned_laps": convergence.learned_laps,
         "converged_episode": convergence.episode,
         "converged_step": convergence.step,
         "best_laps": convergence.best_laps,
-        "wall_time_s": round(logged.wall_time_s, 2),
-        "steps_per_s": round((trained[0] - start_step) / elapsed, 1),
+        "wall_time_s": round(wall_time_s, 2),
+        "steps_per_s": round(steps_per_s, 1),
         "model": model.name,
     }
-    write_json(run.summary, summary)
-    return summary
 
 
 def resume_config(run_dir: Path) -> TrainConfig:

@@ -247,6 +247,14 @@ class EdgeSegments:
     def __len__(self) -> int:
         return len(self.start)
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """The segments for compiled code (:mod:`lkbench.fast`): a (5, m) array of
+        start x, start y, delta x, delta y and half length; the segment beside each
+        centerline index on the left and on the right edge; the left edge's count."""
+        edges = np.ascontiguousarray(np.stack([self._sx, self._sy, self._dx, self._dy, self._half]))
+        first = (np.asarray(self._first_left), np.asarray(self._first_right))
+        return edges, first[0].astype(np.int64), first[1].astype(np.int64), self._n_left
+
     def cast(
         self,
         x: float,

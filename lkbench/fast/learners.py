@@ -1,0 +1,49 @@
+"""What a batched learner of the fast path offers, and the learners by algorithm.
+
+A batch learner trains B agents at once, agent b on env b of a
+:class:`lkbench.fast.env.FastVecEnv`; each agent keeps its own parameters, experience
+and random stream, so a batch of B is B independent runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from lkbench.core.errors import InputError
+
+
+class BatchLearner(Protocol):
+    """B agents trained side by side, one env each."""
+
+    def begin(self, obs: np.ndarray) -> None:
+        """The first observations of every env (after their seeded resets)."""
+
+    def act(self, step: int, total_steps: int) -> np.ndarray:
+        """Every agent's exploring SCR action for step ``step`` (1-based), B x 3."""
+
+    def learn(
+        self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
+    ) -> None:
+        """Learn from the step just taken (before any ended env is reset)."""
+
+    def restart(self, b: int, obs: np.ndarray) -> None:
+        """Env b was reset: its first observation."""
+
+    def agent(self, b: int, env: gym.Env) -> Any:
+        """Agent b as the reference path's agent on ``env`` (evaluate, save)."""
+
+
+def batch_learner(algo: str, feature_names: tuple[str, ...], params: Any, seeds: Sequence[int]):
+    """The batched learner of an algorithm (the fast path has Q-learning so far)."""
+    if algo == "qlearn":
+        from lkbench.fast.qlearn import BatchQLearning
+
+        return BatchQLearning(feature_names, params, seeds)
+    raise InputError(
+        f"{algo} has no batched learner on the fast path yet (it has: qlearn); "
+        "run it on the reference path"
+    )

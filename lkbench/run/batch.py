@@ -1,0 +1,157 @@
+"""Training several runs at once on the fast path: one process, one batch of envs.
+
+:func:`train_batch` trains runs that share an algorithm, a scenario, a budget and
+their settings and differ in seed and termination scheme (a suite's cells of one
+algorithm on one scenario), each into its own run directory with the same files as
+:func:`lkbench.run.train.train` writes (config.json says ``"path": "fast"``), so that
+everything downstream (evaluation, records, leaderboards) reads them unchanged.
+Episode rows, learning curves (evaluated at the first reset at or after each point,
+as :mod:`lkbench.run.curve` does) and summaries follow the reference trainer's rules.
+Not on the fast path: ``stop_when_learned``, checkpoints (a batch restarts), TensorBoard.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lkbench.agents.base import load_hyperparameters
+from lkbench.agents.catalog import algorithm
+from lkbench.core.errors import InputError
+from lkbench.core.jsonio import write_json
+from lkbench.fast.env import FastEnv, FastVecEnv
+from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
+from lkbench.fast.learners import batch_learner
+from lkbench.run.curve import curve_row, curve_steps, write_curve
+from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
+from lkbench.run.provenance import run_info
+from lkbench.run.rundir import RunDir
+from lkbench.run.train import (
+    Convergence,
+    EpisodeRows,
+    TrainConfig,
+    episode_row,
+    resolved_config,
+    run_scenario,
+    run_summary,
+)
+
+#: What the runs of one batch share (everything but seed, scheme and directory).
+SHARED = (
+    "algo", "scenario", "steps", "hp", "features", "reward", "learned_laps",
+    "max_episode_steps", "curve_points", "curve_episodes",
+)  # fmt: skip
+
+
+def check_batch(configs: Sequence[TrainConfig]) -> None:
+    """Refuse runs that cannot share a batch, or settings the fast path lacks."""
+    if not configs:
+        raise InputError("a batch needs at least one run")
+    first = dataclasses.asdict(configs[0])
+    for config in configs[1:]:
+        other = dataclasses.asdict(config)
+        differ = [key for key in SHARED if other[key] != first[key]]
+        if differ:
+            raise InputError(f"runs of one batch must share {', '.join(differ)}")
+    for config in configs:
+        if config.stop_when_learned or config.tensorboard:
+            raise InputError("the fast path has no stop_when_learned and no TensorBoard")
+
+
+class _Curve:
+    """One run's learning curve on the fast path (``LearningCurve``'s rule)."""
+
+    def __init__(self, steps: list[int], path: Path) -> None:
+        self.steps = steps[:-1]  # the last point is the final evaluation
+        self.passed = 0
+        self.rows: list[dict[str, Any]] = []
+        self.path = path
+
+    def due(self, step: int) -> int:
+        """The points passed at ``step`` if a new one is among them, else 0."""
+        passed = sum(step >= s for s in self.steps)
+        return passed if passed > self.passed else 0
+
+    def add(self, point: int, step: int, result: dict[str, Any]) -> None:
+        self.passed = point
+        self.rows.append(curve_row(point, step, result))
+        write_curve(self.path, self.rows)
+
+
+def train_batch(
+    configs: Sequence[TrainConfig],
+    on_step: Callable[[int, list[Convergence]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Train every run of ``configs`` at once on the fast path; their summaries."""
+    check_batch(configs)
+    first = configs[0]
+    sc = run_scenario(dataclasses.asdict(first))
+    vec = FastVecEnv(
+        sc, len(configs), [c.termination for c in configs], first.reward, first.features,
+        first.max_episode_steps,
+    )  # fmt: skip
+    algo = algorithm(first.algo)
+    params = load_hyperparameters(first.algo, sc.name, first.hp, algo.params)
+    total = first.steps or params.total_steps
+    params = dataclasses.replace(params, total_steps=total)
+    runs = [RunDir(Path(c.out)) for c in configs]
+    for config, run in zip(configs, runs, strict=True):
+        run.path.mkdir(parents=True, exist_ok=True)
+        run.summary.unlink(missing_ok=True)
+        resolved = resolved_config(config, vec, params) | {"path": "fast"}
+        write_json(run.config, resolved | {"run": run_info()})
+    learner = batch_learner(first.algo, vec.features.names, params, [c.seed for c in configs])
+    rows = [EpisodeRows(run.episodes) for run in runs]
+    convergences = [Convergence(sc.episode.learned_laps, total) for _ in configs]
+    curves = (
+        [_Curve(curve_steps(total, first.curve_points), run.curve) for run in runs]
+        if first.curve_points
+        else []
+    )
+    # scheme none, for the curves; its feature names and tiles make each saved agent
+    eval_env = FastEnv(
+        sc, termination=EVAL_TERMINATION, reward=first.reward, features=first.features,
+        max_steps=first.max_episode_steps,
+    )  # fmt: skip
+    metrics = new_metrics(len(configs))
+    policy_dt = sc.episode.policy_dt
+    episodes = [0] * len(configs)
+    start = time.perf_counter()
+    learner.begin(vec.reset([c.seed for c in configs]).copy())
+    try:
+        for step in range(1, total + 1):
+            actions = learner.act(step, total)
+            obs, reward, terminated, truncated, cause = vec.step(actions)
+            accumulate(metrics, vec.scr, actions[:, 0], reward)
+            learner.learn(obs, reward, terminated, truncated)
+            for b in np.flatnonzero(terminated | truncated).tolist():
+                summary = episode_summary(metrics[b], vec.scr[b], int(cause[b]), policy_dt)
+                row = episode_row(summary, episodes[b], step, time.perf_counter() - start)
+                rows[b].write(row)
+                convergences[b](row)
+                episodes[b] += 1
+                metrics[b] = new_metrics(1)[0]
+                point = curves[b].due(step) if curves else 0
+                if point:
+                    policy = learner.agent(b, eval_env)
+                    result = evaluate(eval_env, policy, episodes=first.curve_episodes)
+                    curves[b].add(point, step, result)
+                learner.restart(b, vec.reset_env(b))
+            if on_step is not None:
+                on_step(step, convergences)
+    finally:
+        for log in rows:
+            log.close()
+    wall = time.perf_counter() - start
+    summaries = []
+    for b, (config, run) in enumerate(zip(configs, runs, strict=True)):
+        model = learner.agent(b, eval_env).save(run.path)
+        summary = run_summary(config, sc.name, convergences[b], total, wall, total / wall, model)
+        write_json(run.summary, summary)
+        summaries.append(summary)
+    return summaries

@@ -1,0 +1,71 @@
+"""Batched training on the fast path against the reference trainer."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+
+import numpy as np
+import pytest
+
+from lkbench import scenario as scenario_io
+from lkbench.core.errors import InputError
+from lkbench.core.jsonio import read_json
+from lkbench.run.batch import train_batch
+from lkbench.run.curve import read_curve
+from lkbench.run.rundir import RunDir
+from lkbench.run.train import TrainConfig, train
+from lkbench.scenario.xml import to_xml
+from lkbench.testing import episode_rows
+
+
+def _alone(tmp_path, name: str):
+    """A bundled scenario without opponents, as a file (runs take files or names), with
+    the SUMO network files it names beside it."""
+    shutil.copytree(scenario_io.bundled_dir() / "sumo", tmp_path / "sumo", dirs_exist_ok=True)
+    sc = scenario_io.load(name)
+    alone = dataclasses.replace(sc, opponents=dataclasses.replace(sc.opponents, count=0))
+    path = tmp_path / f"{name}-alone.xml"
+    path.write_bytes(to_xml(alone))
+    return str(path)
+
+
+@pytest.mark.parametrize("name", ["racetrack", "sumo-oval"])
+def test_batched_q_learning_learns_what_the_reference_agent_learns(tmp_path, name):
+    """Two seeds under two schemes in one batch: each run's episodes, curve and table
+    equal the reference trainer's run of the same configuration, to the last bit."""
+    scenario = _alone(tmp_path, name)
+    configs = [
+        TrainConfig(
+            "qlearn",
+            scenario,
+            tmp_path / f"fast-{t}-{s}",
+            termination=t,
+            seed=s,
+            steps=1500,
+            max_episode_steps=300,
+            curve_points=3,
+        )
+        for t in ("none", "out-of-track")
+        for s in (0, 1)
+    ]
+    train_batch(configs)
+    for config in configs:
+        reference = dataclasses.replace(config, out=tmp_path / f"ref-{config.out.name}")
+        train(reference)
+        assert episode_rows(config.out) == episode_rows(reference.out)
+        fast_curve, ref_curve = (read_curve(RunDir(c.out).curve) for c in (config, reference))
+        assert fast_curve == ref_curve and fast_curve
+        tables = [np.load(c.out / "qlearn.npz")["weights"] for c in (config, reference)]
+        assert np.array_equal(*tables)
+        recorded = read_json(RunDir(config.out).config)
+        assert recorded["path"] == "fast"
+        assert read_json(RunDir(config.out).summary)["steps_trained"] == 1500
+
+
+def test_a_batch_refuses_runs_that_do_not_share_their_settings(tmp_path):
+    a = TrainConfig("qlearn", "racetrack", tmp_path / "a", steps=100)
+    with pytest.raises(InputError, match="must share steps"):
+        train_batch([a, dataclasses.replace(a, out=tmp_path / "b", steps=200)])
+    with pytest.raises(InputError, match="no batched learner"):
+        train_batch([dataclasses.replace(a, algo="ddac")])
