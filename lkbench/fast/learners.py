@@ -8,6 +8,7 @@ and random stream, so a batch of B is B independent runs.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from importlib import import_module
 from typing import Any, Protocol
 
 import gymnasium as gym
@@ -37,13 +38,23 @@ class BatchLearner(Protocol):
         """Agent b as the reference path's agent on ``env`` (evaluate, save)."""
 
 
-def batch_learner(algo: str, feature_names: tuple[str, ...], params: Any, seeds: Sequence[int]):
-    """The batched learner of an algorithm (the fast path has Q-learning so far)."""
-    if algo == "qlearn":
-        from lkbench.fast.qlearn import BatchQLearning
+#: The algorithms with a batched learner, and where it lives.
+BATCH_LEARNERS = {
+    "qlearn": "lkbench.fast.qlearn:BatchQLearning",
+    "dqn": "lkbench.fast.dqn:BatchDQN",
+    "dqn-noreplay": "lkbench.fast.dqn:BatchDQN",
+}
 
-        return BatchQLearning(feature_names, params, seeds)
-    raise InputError(
-        f"{algo} has no batched learner on the fast path yet (it has: qlearn); "
-        "run it on the reference path"
-    )
+
+def batch_learner(
+    algo: str, feature_names: tuple[str, ...], params: Any, seeds: Sequence[int]
+) -> BatchLearner:
+    """The batched learner of an algorithm, for agents of these seeds."""
+    target = BATCH_LEARNERS.get(algo)
+    if target is None:
+        raise InputError(
+            f"{algo} has no batched learner on the fast path yet (it has: "
+            f"{', '.join(BATCH_LEARNERS)}); run it on the reference path"
+        )
+    module, name = target.split(":")
+    return getattr(import_module(module), name)(feature_names, params, seeds)

@@ -69,3 +69,28 @@ def test_a_batch_refuses_runs_that_do_not_share_their_settings(tmp_path):
         train_batch([a, dataclasses.replace(a, out=tmp_path / "b", steps=200)])
     with pytest.raises(InputError, match="no batched learner"):
         train_batch([dataclasses.replace(a, algo="ddac")])
+
+
+@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay"])
+def test_a_batched_dqn_agent_learns_alone_what_it_learns_in_a_batch(tmp_path, algo):
+    """Agents of a batch share no number: seed 1 in a batch of three runs the episodes
+    it runs alone; and its model is an SB3 model the reference path loads and drives."""
+
+    def config(seed: int, name: str) -> TrainConfig:
+        return TrainConfig(
+            algo, "racetrack", tmp_path / name, seed=seed, steps=400, max_episode_steps=100,
+            hp={"learning_starts": 50} if algo == "dqn" else {}, curve_points=2,
+        )  # fmt: skip
+
+    train_batch([config(s, f"batch-{s}") for s in (0, 1, 2)])
+    train_batch([config(1, "alone")])
+    assert episode_rows(tmp_path / "batch-1") == episode_rows(tmp_path / "alone")
+    assert read_curve(RunDir(tmp_path / "batch-1").curve) == read_curve(
+        RunDir(tmp_path / "alone").curve
+    )
+    from lkbench.run.evaluation import evaluate
+    from lkbench.run.train import load_run
+
+    _cfg, agent, env = load_run(tmp_path / "alone")
+    assert evaluate(env, agent, episodes=1)["episodes"] == 1
+    env.close()

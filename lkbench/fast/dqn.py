@@ -1,0 +1,203 @@
+"""Tiled DQN, with and without replay, for a batch of agents (SB3's DQN, batched).
+
+Each agent follows SB3's DQN step for step (``stable_baselines3/dqn/dqn.py`` and its
+off-policy loop): random actions until ``learning_starts``, then epsilon-greedy with
+SB3's linear schedule; the transition is stored (an episode's end bootstraps unless
+it terminated); the target network is copied every ``target_update_interval`` steps;
+every ``train_freq`` steps past ``learning_starts``, ``gradient_steps`` updates on a
+batch drawn uniformly from the agent's own memory: Huber loss against
+``r + gamma (1 - terminated) max_a Q_target(s', a)``, gradients clipped to norm 10,
+Adam. Without replay (``dqn-noreplay``) the memory holds one transition and batches
+are of one, as :func:`lkbench.agents.sb3.make_dqn_noreplay` configures SB3.
+
+What is not SB3's: the random streams (each agent draws its exploration and its
+batches from its own numpy generator, and initialises its networks from its own
+torch generator), so a fast-path run is another sample of the same algorithm, not a
+replay of the reference run; docs/fast-path.md compares their distributions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from lkbench.agents.params import DQNNoReplayParams, DQNParams
+from lkbench.agents.tiles import ActionTiles, StateTiles
+from lkbench.fast.nets import BatchMLP, clip_per_agent
+from lkbench.fast.qlearn import code_tiles
+
+#: SB3's DQN clips each update's gradients to this norm.
+MAX_GRAD_NORM = 10.0
+
+
+def linear_schedule(start: float, end: float, fraction: float, done: float) -> float:
+    """SB3's ``get_linear_fn`` at ``done`` (the share of the budget already trained)."""
+    if done > fraction:
+        return end
+    return start + done * (end - start) / fraction
+
+
+class BatchDQN:
+    """B DQN agents (one seed each) on B envs, as a ``BatchLearner``."""
+
+    def __init__(
+        self,
+        feature_names: tuple[str, ...],
+        params: DQNParams | DQNNoReplayParams,
+        seeds: Sequence[int],
+    ) -> None:
+        self.params = params
+        self.seeds = list(seeds)
+        self.replay = isinstance(params, DQNParams)
+        self.buffer_size = params.buffer_size if isinstance(params, DQNParams) else 1
+        self.batch_size = params.batch_size if isinstance(params, DQNParams) else 1
+        self.learning_starts = params.learning_starts if isinstance(params, DQNParams) else 1
+        self.train_freq = params.train_freq if isinstance(params, DQNParams) else 1
+        self.gradient_steps = params.gradient_steps if isinstance(params, DQNParams) else 1
+        self.actions = ActionTiles(params.steer_tiles)
+        self._table = self.actions.table.astype(np.float64)
+        self.feature_names = feature_names
+        self._states = (
+            StateTiles(
+                feature_names, params.inputs, params.tiles, params.tilings, params.table_size
+            )
+            if params.observation == "tiles"
+            else None
+        )
+        inputs = params.table_size if self._states is not None else len(feature_names)
+        sizes = [inputs, *params.net_arch, self.actions.n]
+        self.q_net = BatchMLP(sizes, self.seeds)
+        self.q_target = BatchMLP(sizes, self.seeds)
+        self.q_target.copy_from(self.q_net)
+        # Adam's second moments of unused weights decay into subnormal floats, whose
+        # arithmetic is ~100x slower on CPUs; flushed to zero they change nothing else.
+        torch.set_flush_denormal(True)
+        self.optimizer = torch.optim.Adam(
+            self.q_net.parameters(), lr=params.learning_rate, foreach=True
+        )
+        self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
+        batch = len(self.seeds)
+        self._obs = torch.zeros(batch, self.buffer_size, inputs)
+        self._next = torch.zeros(batch, self.buffer_size, inputs)
+        self._act = torch.zeros(batch, self.buffer_size, dtype=torch.long)
+        self._rew = torch.zeros(batch, self.buffer_size)
+        self._done = torch.zeros(batch, self.buffer_size)
+        self._pos = 0
+        self._filled = 0
+        self._current = torch.zeros(batch, inputs)
+        self._chosen = np.zeros(batch, dtype=np.int64)
+        self._step = 0
+        self._total = 1
+
+    # --- inputs ------------------------------------------------------------------------
+
+    def encode(self, obs: np.ndarray) -> torch.Tensor:
+        """The network's input of observations: the features, or the binary tiles."""
+        if self._states is None:
+            return torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        index = np.empty((obs.shape[0], self.params.tilings), dtype=np.int64)
+        code_tiles(obs, *self._states.arrays(), index)  # type: ignore[call-arg]
+        out = torch.zeros(obs.shape[0], self.params.table_size)
+        out.scatter_(1, torch.as_tensor(index), 1.0)
+        return out
+
+    # --- the BatchLearner interface --------------------------------------------------
+
+    def begin(self, obs: np.ndarray) -> None:
+        self._current = self.encode(obs)
+
+    def act(self, step: int, total_steps: int) -> np.ndarray:
+        self._step, self._total = step, total_steps
+        p = self.params
+        done = (step - 1) / total_steps
+        eps = linear_schedule(
+            p.exploration_initial_eps, p.exploration_final_eps, p.exploration_fraction, done
+        )
+        warming = step - 1 < self.learning_starts
+        greedy = None
+        if not warming:
+            with torch.no_grad():
+                greedy = self.q_net(self._current.unsqueeze(1)).squeeze(1).argmax(dim=1).numpy()
+        for b, rng in enumerate(self._rngs):
+            if warming or rng.uniform() < eps:
+                self._chosen[b] = int(rng.integers(self.actions.n))
+            else:
+                assert greedy is not None
+                self._chosen[b] = int(greedy[b])
+        return self._table[self._chosen]
+
+    def learn(
+        self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
+    ) -> None:
+        next_input = self.encode(obs)
+        pos = self._pos
+        self._obs[:, pos] = self._current
+        self._next[:, pos] = next_input
+        self._act[:, pos] = torch.as_tensor(self._chosen)
+        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
+        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
+        self._pos = (pos + 1) % self.buffer_size
+        self._filled = min(self._filled + 1, self.buffer_size)
+        self._current = next_input
+        step = self._step
+        if step % max(self.params.target_update_interval, 1) == 0:
+            self.q_target.copy_from(self.q_net)
+        if step > self.learning_starts and step % self.train_freq == 0:
+            for _ in range(self.gradient_steps):
+                self._train()
+
+    def _train(self) -> None:
+        index = torch.as_tensor(
+            np.stack([rng.integers(0, self._filled, size=self.batch_size) for rng in self._rngs])
+        )
+        gather = index.unsqueeze(-1)
+        obs = torch.gather(self._obs, 1, gather.expand(-1, -1, self._obs.shape[2]))
+        nxt = torch.gather(self._next, 1, gather.expand(-1, -1, self._next.shape[2]))
+        act = torch.gather(self._act, 1, index)
+        rew = torch.gather(self._rew, 1, index)
+        done = torch.gather(self._done, 1, index)
+        with torch.no_grad():
+            best_next = self.q_target(nxt).max(dim=2).values
+            target = rew + (1.0 - done) * self.params.gamma * best_next
+        current = self.q_net(obs).gather(2, act.unsqueeze(-1)).squeeze(-1)
+        # each agent's mean Huber loss; their sum has each agent's gradient
+        loss = torch.nn.functional.smooth_l1_loss(current, target, reduction="none").mean(1).sum()
+        self.optimizer.zero_grad()
+        loss.backward()
+        clip_per_agent(list(self.q_net.parameters()), MAX_GRAD_NORM)
+        self.optimizer.step()
+        if not torch.isfinite(loss):
+            raise FloatingPointError("a DQN loss is not finite")
+
+    def restart(self, b: int, obs: np.ndarray) -> None:
+        self._current[b] = self.encode(obs[None])[0]
+
+    def agent(self, b: int, env: gym.Env) -> Any:
+        """Agent b as an SB3 DQN on ``env`` (the reference path's agent: saved as
+        model.zip, loaded and evaluated as any)."""
+        from stable_baselines3 import DQN
+
+        from lkbench.agents.sb3 import SB3Agent, _discrete_env
+
+        wrapped, actions, states = _discrete_env(env, self.params)
+        model = DQN(
+            "MlpPolicy",
+            wrapped,
+            buffer_size=1,
+            learning_rate=self.params.learning_rate,
+            gamma=self.params.gamma,
+            policy_kwargs={"net_arch": list(self.params.net_arch)},
+            seed=self.seeds[b],
+            device="cpu",
+        )
+        for net, batch in ((model.q_net, self.q_net), (model.q_net_target, self.q_target)):
+            linears = [m for m in net.q_net if isinstance(m, torch.nn.Linear)]
+            with torch.no_grad():
+                for linear, w, bias in zip(linears, batch.weights, batch.biases, strict=True):
+                    linear.weight.copy_(w[b].T)
+                    linear.bias.copy_(bias[b])
+        return SB3Agent(model, env, actions, states)

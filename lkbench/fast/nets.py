@@ -1,0 +1,79 @@
+"""Batched multilayer perceptrons: B independent networks as one set of tensors.
+
+Layer l of agent b is ``weight[l][b]`` (in x out) and ``bias[l][b]``; a forward pass
+is one batched matrix product per layer for all agents, so the cost of a step no
+longer grows with the Python and torch overhead of B separate small networks.
+Agents never share a number: their parameters are slices of the tensors, Adam's
+update is elementwise, and gradients are clipped by each agent's own norm, as SB3
+clips one agent's (``max_grad_norm``). Initialisation is torch's ``nn.Linear``'s
+(uniform in +-1/sqrt(fan_in) for weights and biases), from each agent's own seed.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+
+import torch
+
+
+class BatchMLP(torch.nn.Module):
+    """B MLPs of the same shape: ReLU between layers, ``out_activation`` at the end."""
+
+    def __init__(
+        self,
+        sizes: Sequence[int],
+        seeds: Sequence[int],
+        out_activation: str | None = None,
+    ) -> None:
+        super().__init__()
+        self.weights = torch.nn.ParameterList()
+        self.biases = torch.nn.ParameterList()
+        batch = len(seeds)
+        layers = list(itertools.pairwise(sizes))
+        weights = [torch.empty(batch, fan_in, fan_out) for fan_in, fan_out in layers]
+        biases = [torch.empty(batch, fan_out) for _, fan_out in layers]
+        for b, seed in enumerate(seeds):
+            generator = torch.Generator().manual_seed(int(seed))
+            for (fan_in, _), w, bias in zip(layers, weights, biases, strict=True):
+                bound = 1.0 / math.sqrt(fan_in)
+                w[b].uniform_(-bound, bound, generator=generator)
+                bias[b].uniform_(-bound, bound, generator=generator)
+        for w, bias in zip(weights, biases, strict=True):
+            self.weights.append(torch.nn.Parameter(w))
+            self.biases.append(torch.nn.Parameter(bias))
+        self.out_activation = out_activation
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """x: B x N x in -> B x N x out."""
+        last = len(self.weights) - 1
+        for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
+            x = torch.baddbmm(b.unsqueeze(1), x, w)
+            if k < last:
+                x = torch.relu(x)
+        if self.out_activation == "tanh":
+            x = torch.tanh(x)
+        return x
+
+    def copy_from(self, other: BatchMLP, tau: float = 1.0) -> None:
+        """Polyak update towards ``other`` (tau 1: a copy), every agent at once."""
+        with torch.no_grad():
+            for mine, theirs in zip(self.parameters(), other.parameters(), strict=True):
+                if tau >= 1.0:
+                    mine.copy_(theirs)
+                else:
+                    mine.mul_(1.0 - tau).add_(theirs, alpha=tau)
+
+
+def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:
+    """Scale each agent's gradients so that their joint norm is at most ``max_norm``
+    (``clip_grad_norm_`` of one agent's parameters, for every agent)."""
+    grads = [p.grad for p in parameters if p.grad is not None]
+    if not grads:
+        return
+    squares = torch.stack([g.reshape(g.shape[0], -1).pow(2).sum(dim=1) for g in grads])
+    norms = squares.sum(dim=0).sqrt()
+    scale = (max_norm / (norms + 1e-6)).clamp(max=1.0)
+    for g in grads:
+        g.mul_(scale.reshape(-1, *([1] * (g.dim() - 1))))
