@@ -105,6 +105,8 @@ class Cell:
     """The suite's hyperparameter overrides for this algorithm."""
     stop_when_learned: bool = False
     """Training ends with the first episode of the learned laps (the suite's key)."""
+    path: str = "reference"
+    """The simulation path that runs the cell (``reference`` or ``fast``)."""
     protocol: int = PROTOCOL
     identity: dict[str, Any] = field(default_factory=dict, compare=False)
     """What the id hashes: this configuration, the resolved hyperparameters, the
@@ -192,6 +194,7 @@ def _cells_of(
             "curve_episodes": suite.curve_episodes,
             "hp": hp,
             "stop_when_learned": suite.stop_when_learned,
+            "path": suite.path,
         }
         identity = (
             config
@@ -229,6 +232,7 @@ class ReferenceCell:
     """The driver's seed (``make_policy``); evaluation episodes have their fixed seeds."""
     steps: int = 0
     """No training steps."""
+    path: str = "reference"
     protocol: int = PROTOCOL
 
     @property
@@ -257,7 +261,9 @@ class ReferenceCell:
 def reference_cells(suite: Suite) -> list[ReferenceCell]:
     """The suite's reference cells: each scenario (in the suite's order) x each driver,
     at the cap its training cells run with."""
-    return references_of(suite.name, suite.scenarios, suite.max_episode_steps, suite.eval_episodes)
+    return references_of(
+        suite.name, suite.scenarios, suite.max_episode_steps, suite.eval_episodes, path=suite.path
+    )
 
 
 def references_of(
@@ -266,6 +272,7 @@ def references_of(
     max_episode_steps: int | None,
     eval_episodes: int,
     caps: dict[str, int] | None = None,
+    path: str = "reference",
 ) -> list[ReferenceCell]:
     """Reference cells of ``scenarios``; ``caps`` (scenario name -> episode cap) gives
     the cap of results whose cells ran with another than today's default."""
@@ -281,8 +288,11 @@ def references_of(
                 "scenario_sha256": sha,
                 "max_episode_steps": cap,
                 "eval_episodes": eval_episodes,
+                "path": path,
             }
-            cells.append(ReferenceCell(suite, driver, scenario, cap, eval_episodes, identity))
+            cells.append(
+                ReferenceCell(suite, driver, scenario, cap, eval_episodes, identity, path=path)
+            )
     return cells
 
 

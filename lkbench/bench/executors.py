@@ -1,7 +1,9 @@
 """Where cells run: local processes, or Ray tasks on a local instance or a cluster.
 
-Either way a cell is one process, ``python -m lkbench.bench.worker CELL_DIR``, with
-one torch thread; an executor only starts them and reports their exit codes. A cell
+Either way a job is one process, ``python -m lkbench.bench.worker CELL_DIR...``, with
+one torch thread: one cell on the reference path, a batch of cells trained together
+on the fast path (its output goes to the first cell's log); an executor only starts
+jobs and reports their exit codes. A cell
 process dies with the process that started it (Linux's parent-death signal), so a
 harness killed with ``kill -9`` leaves no orphan writing into a cell directory that
 the next ``lkbench bench`` runs again.
@@ -23,27 +25,32 @@ from lkbench.core.errors import InputError
 _PR_SET_PDEATHSIG = 1
 
 
+#: A job: the cell directories one process runs (one, or a fast-path batch).
+Job = tuple[Path, ...]
+
+
 class Executor(Protocol):
-    """Starts cell processes and reports the ones that ended."""
+    """Starts job processes and reports the ones that ended."""
 
     slots: int
-    """How many cells may run at once."""
+    """How many jobs may run at once."""
 
-    def submit(self, cell_dir: Path) -> None: ...
+    def submit(self, job: Job) -> None: ...
 
-    def poll(self) -> list[tuple[Path, int]]:
-        """Cells that ended since the last call, with their exit codes."""
+    def poll(self) -> list[tuple[Job, int]]:
+        """Jobs that ended since the last call, with their exit codes."""
 
     def shutdown(self) -> None:
-        """Stop every running cell now (their directories are rerun next time)."""
+        """Stop every running job now (their cells are rerun next time)."""
 
 
-def worker_command(cell_dir: Path) -> list[str]:
-    return [sys.executable, "-m", "lkbench.bench.worker", str(cell_dir)]
+def worker_command(job: Job) -> list[str]:
+    return [sys.executable, "-m", "lkbench.bench.worker", *map(str, job)]
 
 
 def worker_environment() -> dict[str, str]:
-    return os.environ | {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    threads = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
+    return os.environ | threads
 
 
 def _die_with_parent(parent: int) -> None:
@@ -56,13 +63,14 @@ def _die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def start_cell_process(cell_dir: Path) -> subprocess.Popen:
-    """Start a cell's process in its own session (a terminal's Ctrl-C reaches only
-    the harness, which then stops the cells), its output appended to worker.log."""
+def start_cell_process(job: Job) -> subprocess.Popen:
+    """Start a job's process in its own session (a terminal's Ctrl-C reaches only
+    the harness, which then stops the cells), its output appended to the first
+    cell's worker.log."""
     parent = os.getpid()
-    with (cell_dir / LOG).open("ab") as log:
+    with (job[0] / LOG).open("ab") as log:
         return subprocess.Popen(
-            worker_command(cell_dir),
+            worker_command(job),
             stdin=subprocess.DEVNULL,
             stdout=log,
             stderr=subprocess.STDOUT,
@@ -77,15 +85,15 @@ class LocalExecutor:
 
     def __init__(self, workers: int) -> None:
         self.slots = workers
-        self._running: dict[Path, subprocess.Popen] = {}
+        self._running: dict[Job, subprocess.Popen] = {}
 
-    def submit(self, cell_dir: Path) -> None:
-        self._running[cell_dir] = start_cell_process(cell_dir)
+    def submit(self, job: Job) -> None:
+        self._running[job] = start_cell_process(job)
 
-    def poll(self) -> list[tuple[Path, int]]:
-        ended = [(d, p.returncode) for d, p in self._running.items() if p.poll() is not None]
-        for cell_dir, _ in ended:
-            del self._running[cell_dir]
+    def poll(self) -> list[tuple[Job, int]]:
+        ended = [(j, p.returncode) for j, p in self._running.items() if p.poll() is not None]
+        for job, _ in ended:
+            del self._running[job]
         return ended
 
     def shutdown(self) -> None:
@@ -96,9 +104,9 @@ class LocalExecutor:
         self._running.clear()
 
 
-def run_cell_process(cell_dir: str) -> int:
-    """A Ray task: one cell's process on whichever node Ray chose; its exit code."""
-    process = start_cell_process(Path(cell_dir))
+def run_cell_process(job: list[str]) -> int:
+    """A Ray task: one job's process on whichever node Ray chose; its exit code."""
+    process = start_cell_process(tuple(Path(d) for d in job))
     try:
         return process.wait()
     finally:
@@ -131,23 +139,23 @@ class RayExecutor:
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.slots = min(workers, cpus) if workers else cpus
         self._task = ray.remote(num_cpus=1, max_retries=3)(run_cell_process)
-        self._refs: dict[object, Path] = {}
+        self._refs: dict[object, Job] = {}
 
-    def submit(self, cell_dir: Path) -> None:
-        self._refs[self._task.remote(str(cell_dir))] = cell_dir
+    def submit(self, job: Job) -> None:
+        self._refs[self._task.remote([str(d) for d in job])] = job
 
-    def poll(self) -> list[tuple[Path, int]]:
+    def poll(self) -> list[tuple[Job, int]]:
         if not self._refs:
             return []
         ready, _ = self._ray.wait(list(self._refs), num_returns=len(self._refs), timeout=0)
         ended = []
         for ref in ready:
-            cell_dir = self._refs.pop(ref)
+            job = self._refs.pop(ref)
             try:
                 code = int(self._ray.get(ref))
             except Exception:  # the task itself was lost beyond Ray's retries
                 code = -1
-            ended.append((cell_dir, code))
+            ended.append((job, code))
         return ended
 
     def shutdown(self) -> None:

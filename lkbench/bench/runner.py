@@ -250,6 +250,35 @@ def reuse_finished(states: list[CellState], results: Path) -> list[str]:
     return reused
 
 
+def batch_key(cell: AnyCell) -> tuple | None:
+    """What fast-path cells share to train in one batch (everything but their seed
+    and scheme); None for a cell that runs alone (the reference path, a scripted
+    driver)."""
+    if not isinstance(cell, Cell) or cell.path != "fast":
+        return None
+    shared = dataclasses.asdict(cell)
+    for own in ("seed", "termination", "identity", "suite"):
+        shared.pop(own)
+    return tuple(sorted((k, repr(v)) for k, v in shared.items()))
+
+
+def jobs_of(states: list[CellState]) -> list[list[CellState]]:
+    """The processes to start, in the order of their first cell: a batch of the
+    fast-path cells that share a key, every other cell alone."""
+    jobs: list[list[CellState]] = []
+    batches: dict[tuple, list[CellState]] = {}
+    for cs in states:
+        key = batch_key(cs.cell)
+        if key is None:
+            jobs.append([cs])
+        elif key in batches:
+            batches[key].append(cs)
+        else:
+            batches[key] = [cs]
+            jobs.append(batches[key])
+    return jobs
+
+
 def run_cells(
     state: BenchState,
     executor: Executor,
@@ -268,19 +297,29 @@ def run_cells(
     # stopped half-way has every configuration with some seeds, not some with all.
     seeds = sorted({cs.cell.seed for cs in state.queue})
     state.queue.sort(key=lambda cs: seeds.index(cs.cell.seed))
+    jobs = jobs_of(state.queue)
+    running: dict[tuple[Path, ...], list[CellState]] = {}
     on_change(state)
     try:
-        while state.queue or state.running:
-            for cell_dir, code in executor.poll():
-                cs = next(c for c in state.running if c.directory == cell_dir)
-                state.running.remove(cs)
-                _finish(state, cs, code)
-            while state.queue and len(state.running) < executor.slots:
-                cs = state.queue.pop(0)
-                cs.attempts += 1
-                cs.started = time.monotonic()
-                executor.submit(cs.directory)
-                state.running.append(cs)
+        while jobs or running:
+            for job, code in executor.poll():
+                members = running.pop(job)
+                retry = []
+                for cs in members:
+                    state.running.remove(cs)
+                    if _finish(state, cs, code, len(members)):
+                        retry.append(cs)
+                jobs.extend(jobs_of(retry))
+            while jobs and len(running) < executor.slots:
+                members = jobs.pop(0)
+                for cs in members:
+                    cs.attempts += 1
+                    cs.started = time.monotonic()
+                    state.queue.remove(cs)
+                    state.running.append(cs)
+                job = tuple(cs.directory for cs in members)
+                executor.submit(job)
+                running[job] = members
             on_change(state)
             time.sleep(POLL_S)
     finally:
@@ -288,13 +327,14 @@ def run_cells(
     return state
 
 
-def _finish(state: BenchState, cs: CellState, code: int) -> None:
-    """File a cell whose process ended: done, queued again, or failed for good."""
-    cs.duration = time.monotonic() - (cs.started or time.monotonic())
+def _finish(state: BenchState, cs: CellState, code: int, batch: int = 1) -> bool:
+    """File a cell whose process ended: done, failed for good, or to run again
+    (True). A cell of a batch of n counts 1/n of the batch's time."""
+    cs.duration = (time.monotonic() - (cs.started or time.monotonic())) / batch
     if code == 0 and status(cs.directory) is Status.FINISHED:
         (cs.directory / ERROR).unlink(missing_ok=True)
         state.done.append(cs)
-        return
+        return False
     cs.error = _error_tail(cs.directory / LOG)
     write_json(
         cs.directory / ERROR,
@@ -304,9 +344,10 @@ def _finish(state: BenchState, cs: CellState, code: int) -> None:
     if cs.attempts < ATTEMPTS:
         state.notes.append(f"{cs.cell.label}: failed (exit {code}); retrying once")
         state.queue.append(cs)
-    else:
-        state.failed.append(cs)
-        state.notes.append(f"{cs.cell.label}: failed twice; see {cs.directory / ERROR}")
+        return True
+    state.failed.append(cs)
+    state.notes.append(f"{cs.cell.label}: failed twice; see {cs.directory / ERROR}")
+    return False
 
 
 def _error_tail(log: Path, lines: int = 40) -> str:

@@ -21,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from lkbench.core.errors import InputError
 from lkbench.core.paths import bundled_names, resolve_input
 from lkbench.scenario import Problem, ProblemsError, ScenarioError, resolve
 
@@ -38,6 +39,10 @@ STEPS_PER_SECOND = {
 #: cost of a cell's process (interpreter, torch import, env build).
 EVAL_STEPS_PER_SECOND = 1500.0
 CELL_STARTUP_S = 4.0
+
+
+#: The simulation paths a suite can run on (see ``Suite.path``).
+PATHS = ("reference", "fast")
 
 
 class SuiteError(ProblemsError):
@@ -71,6 +76,9 @@ class Suite:
     reported: bool = False
     """Its numbers are published (README, docs): it refuses to run from uncommitted
     code unless told ``--allow-dirty``."""
+    path: str = "reference"
+    """Which simulation runs the cells: ``reference`` (highway-env and SUMO through
+    their APIs, SB3) or ``fast`` (lkbench.fast: batched, compiled)."""
     source: str = ""
 
     @property
@@ -167,8 +175,18 @@ def load_suite(name_or_path: str | Path) -> Suite:
         curve_episodes=values.get("curve_episodes", 1),
         stop_when_learned=values.get("stop_when_learned", False),
         reported=values.get("reported", False),
+        path=values.get("path", "reference"),
         source=file,
     )
+
+
+def with_path(suite: Suite, path: str | None) -> Suite:
+    """The suite on another simulation path (``lkbench bench --path``); None keeps it."""
+    if path is None:
+        return suite
+    if path not in PATHS:
+        raise InputError(f"--path: choose one of {', '.join(PATHS)}, not {path!r}")
+    return dataclasses.replace(suite, path=path)
 
 
 def _as_tuple(value: str | list[str] | None) -> tuple[str, ...]:
@@ -253,6 +271,8 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
     for key in ("stop_when_learned", "reported"):
         if not isinstance(values.get(key, False), bool):
             report(key, f"{key} must be true or false")
+    if values.get("path", "reference") not in PATHS:
+        report("path", f"path must be one of {', '.join(PATHS)}, got {values.get('path')!r}")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
 

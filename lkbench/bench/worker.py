@@ -20,6 +20,7 @@ from lkbench.agents import one_torch_thread
 from lkbench.bench.cells import (
     CELL,
     EVAL,
+    LOG,
     PROGRESS,
     PROTOCOL,
     RECORD,
@@ -35,10 +36,8 @@ from lkbench.core.jsonio import read_json, write_json
 PROGRESS_INTERVAL_S = 1.0
 
 
-def run_cell(cell_dir: Path) -> dict[str, Any]:
-    """Train and evaluate the cell described by ``cell_dir/cell.json`` (a reference
-    cell: evaluate its scripted driver); return its record."""
-    one_torch_thread()  # before torch loads (train imports it)
+def _prepare(cell_dir: Path) -> dict[str, Any]:
+    """A cell's configuration, its directory cleared of an interrupted attempt."""
     cell = read_json(cell_dir / CELL)
     if cell.get("protocol", 1) != PROTOCOL:
         raise InputError(
@@ -51,26 +50,85 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
             shutil.rmtree(target)
         else:
             target.unlink(missing_ok=True)
-    record = run_reference(cell) if is_reference(cell) else run_training(cell, cell_dir)
+    return cell
+
+
+def _finish(cell_dir: Path, record: dict[str, Any]) -> dict[str, Any]:
     write_json(cell_dir / RECORD, record)
     (cell_dir / PROGRESS).unlink(missing_ok=True)
     return record
 
 
+def run_cell(cell_dir: Path) -> dict[str, Any]:
+    """Train and evaluate the cell described by ``cell_dir/cell.json`` (a reference
+    cell: evaluate its scripted driver); return its record."""
+    one_torch_thread()  # before torch loads (train imports it)
+    cell = _prepare(cell_dir)
+    if is_reference(cell):
+        return _finish(cell_dir, run_reference(cell))
+    from lkbench.run.train import train
+
+    start = time.perf_counter()
+    reports = _Reports([cell_dir], cell["steps"])
+    summary = train(train_config(cell, cell_dir), on_step=lambda step, c: reports(step, [c]))
+    return _finish(cell_dir, evaluated_record(cell, cell_dir, summary, start))
+
+
+def run_batch(cell_dirs: list[Path]) -> list[dict[str, Any]]:
+    """Train fast-path cells that share everything but seed and scheme as one batch
+    (:func:`lkbench.run.batch.train_batch`), then evaluate and record each."""
+    one_torch_thread()
+    from lkbench.run.batch import train_batch
+
+    cells = [_prepare(d) for d in cell_dirs]
+    for other in cell_dirs[1:]:
+        with (other / LOG).open("a") as log:
+            log.write(f"trained in a batch of {len(cell_dirs)}: see {cell_dirs[0] / LOG}\n")
+    start = time.perf_counter()
+    configs = [train_config(c, d) for c, d in zip(cells, cell_dirs, strict=True)]
+    summaries = train_batch(configs, on_step=_Reports(cell_dirs, cells[0]["steps"]))
+    return [
+        _finish(d, evaluated_record(c, d, s, start))
+        for c, d, s in zip(cells, cell_dirs, summaries, strict=True)
+    ]
+
+
+class _Reports:
+    """Writes each cell's progress.json at most every PROGRESS_INTERVAL_S."""
+
+    def __init__(self, cell_dirs: list[Path], steps: int) -> None:
+        self.cell_dirs, self.steps, self.last = cell_dirs, steps, 0.0
+
+    def __call__(self, step: int, convergences: list[Any]) -> None:
+        now = time.perf_counter()
+        if now - self.last < PROGRESS_INTERVAL_S:
+            return
+        self.last = now
+        for cell_dir, conv in zip(self.cell_dirs, convergences, strict=True):
+            progress = {"step": step, "steps": self.steps, "episode": conv.episodes}
+            write_json(cell_dir / PROGRESS, progress | {"best_laps": conv.best_laps})
+
+
 def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
-    """A reference cell's record: its scripted driver through the one evaluation."""
+    """A reference cell's record: its scripted driver through the one evaluation, on
+    the cell's path."""
     from lkbench.agents.scripted import make_policy, scripted_policy
     from lkbench.run.evaluation import evaluate
     from lkbench.run.provenance import run_info
     from lkbench.task.env import LaneKeepingEnv
 
     start = time.perf_counter()
-    env = LaneKeepingEnv(
-        cell["scenario"],
-        termination=cell["termination"],
-        max_steps=cell["max_episode_steps"],
-        beams_deg=scripted_policy(cell["driver"]).beams_deg,
-    )
+    options = {
+        "termination": cell["termination"],
+        "max_steps": cell["max_episode_steps"],
+        "beams_deg": scripted_policy(cell["driver"]).beams_deg,
+    }
+    if cell.get("path") == "fast":
+        from lkbench.fast.env import FastEnv
+
+        env: Any = FastEnv(cell["scenario"], **options)
+    else:
+        env = LaneKeepingEnv(cell["scenario"], **options)
     policy = make_policy(cell["driver"], env.track, env.scenario.vehicle, cell["seed"])
     result = evaluate(env, policy, episodes=cell["eval_episodes"])
     env.close()
@@ -83,31 +141,11 @@ def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
-    """A training cell's record: train, then the one evaluation of the trained policy."""
-    from lkbench.run.curve import final_row, read_curve
-    from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
-    from lkbench.run.provenance import run_info
-    from lkbench.run.train import Convergence, TrainConfig, load_run, train
+def train_config(cell: dict[str, Any], cell_dir: Path):
+    """The training configuration of a cell (its run directory inside the cell's)."""
+    from lkbench.run.train import TrainConfig
 
-    start = time.perf_counter()
-    last_report = [0.0]
-
-    def report(step: int, conv: Convergence) -> None:
-        now = time.perf_counter()
-        if now - last_report[0] >= PROGRESS_INTERVAL_S:
-            last_report[0] = now
-            write_json(
-                cell_dir / PROGRESS,
-                {
-                    "step": step,
-                    "steps": cell["steps"],
-                    "episode": conv.episodes,
-                    "best_laps": conv.best_laps,
-                },
-            )
-
-    config = TrainConfig(
+    return TrainConfig(
         algo=cell["algo"],
         scenario=cell["scenario"],
         out=run_dir(cell_dir).path,
@@ -122,7 +160,18 @@ def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
         curve_points=cell["curve_points"],
         curve_episodes=cell["curve_episodes"],
     )
-    summary = train(config, on_step=report)
+
+
+def evaluated_record(
+    cell: dict[str, Any], cell_dir: Path, summary: dict[str, Any], start: float
+) -> dict[str, Any]:
+    """A trained cell's record: the evaluation at the end of its budget (protocol 2:
+    scheme none, fixed seeds, on the path it trained on) and its learning curve."""
+    from lkbench.run.curve import final_row, read_curve
+    from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
+    from lkbench.run.provenance import run_info
+    from lkbench.run.train import load_run
+
     run = run_dir(cell_dir)
     _cfg, agent, env = load_run(run.path, termination=EVAL_TERMINATION)
     result = evaluate(env, agent, episodes=cell["eval_episodes"], out=eval_dir(cell_dir).path)
@@ -143,10 +192,15 @@ def run_training(cell: dict[str, Any], cell_dir: Path) -> dict[str, Any]:
 
 
 def main() -> None:
-    if len(sys.argv) != 2:
-        print("usage: python -m lkbench.bench.worker CELL_DIR", file=sys.stderr)
+    if len(sys.argv) < 2:
+        print("usage: python -m lkbench.bench.worker CELL_DIR [CELL_DIR...]", file=sys.stderr)
         sys.exit(2)
-    run_cell(Path(sys.argv[1]))
+    dirs = [Path(arg) for arg in sys.argv[1:]]
+    first = read_json(dirs[0] / CELL)
+    if len(dirs) == 1 and (is_reference(first) or first.get("path") != "fast"):
+        run_cell(dirs[0])  # a scripted driver evaluates alone on either path
+    else:
+        run_batch(dirs)
 
 
 if __name__ == "__main__":

@@ -86,6 +86,13 @@ def bench(
             "cells of other code or settings (they stay on disk: lkbench results prune)."
         ),
     ] = False,
+    path: Annotated[
+        str | None,
+        typer.Option(
+            help="reference (highway-env, SUMO, SB3) or fast (lkbench.fast: batched, "
+            "compiled; docs/fast-path.md); default: the suite's path key."
+        ),
+    ] = None,
 ) -> None:
     """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
     process each, resumable (finished cells are kept; rerun the same command to go on).
@@ -104,11 +111,11 @@ def bench(
         grid,
         run_suite,
     )
-    from lkbench.bench.suites import load_suite
+    from lkbench.bench.suites import load_suite, with_path
 
     root = Path(results)
     with user_errors():
-        spec = load_suite(suite)
+        spec = with_path(load_suite(suite), path)
         if dry_run:
             directory, cells = grid(spec, root)
     resume = f"lkbench bench --suite {suite} --results {results}"

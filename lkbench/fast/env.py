@@ -34,6 +34,7 @@ from lkbench.task.features import feature_set
 from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRState
 from lkbench.task.termination import termination as termination_scheme
+from lkbench.world.spec import beams_problem
 
 
 class FastVecEnv:
@@ -54,6 +55,7 @@ class FastVecEnv:
         reward: str = DEFAULT_REWARD,
         features: str | None = None,
         max_steps: int | None = None,
+        beams_deg: Sequence[float] | None = None,
     ) -> None:
         sc = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         if sc.vehicle.model != "dynamic":
@@ -81,6 +83,7 @@ class FastVecEnv:
         finally:
             backend.close()
         self._placement = BackendBase(sc, self.track, self.lanes)
+        self._beams_deg = beams_deg
         self._sumo_seed_first = sc.backend == "sumo"  # SumoBackend draws its seed first
         self._compile_constants()
         n, opponents = num_envs, sc.opponents.count
@@ -116,7 +119,11 @@ class FastVecEnv:
         )  # fmt: skip
         self._edges, self._first_l, self._first_r, self._n_left = t.rays.arrays()
         self._widths = np.ascontiguousarray(t.widths)
-        self._beams = -np.radians(np.asarray(self.scenario.sensors.beams_deg, dtype=float))
+        beams = self.scenario.sensors.beams_deg if self._beams_deg is None else self._beams_deg
+        problem = beams_problem(beams)
+        if problem:
+            raise InputError(f"beams_deg: {problem}")
+        self._beams = -np.radians(np.asarray(beams, dtype=float))
         v = self.scenario.vehicle
         self._vehicle = v.vector()
         wheels = (v.idle_rpm, v.wheel_radius, v.final_drive, v.drive_front_share)

@@ -92,6 +92,16 @@ def make_env(
     """The env of a run configuration (optionally on another scenario, or rendering)."""
     c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
     sc = run_scenario(c, scenario)
+    if c.get("path") == "fast":  # a run the fast path trained is driven on it
+        from lkbench.fast.env import FastEnv
+
+        return FastEnv(  # type: ignore[return-value]  # the same interface
+            sc,
+            termination=c["termination"],
+            features=c.get("features"),
+            reward=c["reward"],
+            max_steps=c.get("max_episode_steps"),
+        )
     return LaneKeepingEnv(
         sc,
         termination=c["termination"],

@@ -62,7 +62,7 @@ def test_suite_errors_name_the_file_and_line(tmp_path):
         load_suite(bad)
     assert [str(p) for p in info.value.problems] == [f"{bad}:5: unknown key 'stepz'; known: "
         "algorithms, curve_episodes, curve_points, description, eval_episodes, "
-        "hyperparameters, learned_laps, max_episode_steps, reported, reward, scenarios, "
+        "hyperparameters, learned_laps, max_episode_steps, path, reported, reward, scenarios, "
         "seeds, steps, stop_when_learned, terminations"]  # fmt: skip
     del_typo = _write(tmp_path / "bad2.yml", bad.read_text().replace("stepz: {qlearn: 10}\n", ""))
     with pytest.raises(SuiteError) as info:
