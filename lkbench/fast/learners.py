@@ -43,6 +43,8 @@ BATCH_LEARNERS = {
     "qlearn": "lkbench.fast.qlearn:BatchQLearning",
     "dqn": "lkbench.fast.dqn:BatchDQN",
     "dqn-noreplay": "lkbench.fast.dqn:BatchDQN",
+    "ddac": "lkbench.fast.ddpg:BatchTD3",
+    "td3": "lkbench.fast.ddpg:BatchTD3",
 }
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import shutil
 
 import numpy as np
@@ -68,26 +69,48 @@ def test_a_batch_refuses_runs_that_do_not_share_their_settings(tmp_path):
     with pytest.raises(InputError, match="must share steps"):
         train_batch([a, dataclasses.replace(a, out=tmp_path / "b", steps=200)])
     with pytest.raises(InputError, match="no batched learner"):
-        train_batch([dataclasses.replace(a, algo="ddac")])
+        train_batch([dataclasses.replace(a, algo="sac")])
 
 
-@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay"])
-def test_a_batched_dqn_agent_learns_alone_what_it_learns_in_a_batch(tmp_path, algo):
+def _close(a: list[dict[str, str]], b: list[dict[str, str]], rel: float) -> bool:
+    """Episode rows equal, numbers within ``rel`` of each other."""
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b, strict=True):
+        for key in x:
+            try:
+                if not math.isclose(float(x[key]), float(y[key]), rel_tol=rel, abs_tol=rel):
+                    return False
+            except ValueError:
+                if x[key] != y[key]:
+                    return False
+    return True
+
+
+@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay", "ddac", "td3"])
+def test_a_batched_agent_learns_alone_what_it_learns_in_a_batch(tmp_path, algo):
     """Agents of a batch share no number: seed 1 in a batch of three runs the episodes
-    it runs alone; and its model is an SB3 model the reference path loads and drives."""
+    it runs alone (the discrete agents exactly; the continuous ones within 1e-4: a
+    batched matrix product may round its last bit by the batch size, and 400 steps
+    of a chaotic system grow that to 1e-6); and its model is an SB3 model the
+    reference path loads and drives."""
 
     def config(seed: int, name: str) -> TrainConfig:
         return TrainConfig(
             algo, "racetrack", tmp_path / name, seed=seed, steps=400, max_episode_steps=100,
-            hp={"learning_starts": 50} if algo == "dqn" else {}, curve_points=2,
+            hp={} if algo == "dqn-noreplay" else {"learning_starts": 50}, curve_points=2,
         )  # fmt: skip
 
     train_batch([config(s, f"batch-{s}") for s in (0, 1, 2)])
     train_batch([config(1, "alone")])
-    assert episode_rows(tmp_path / "batch-1") == episode_rows(tmp_path / "alone")
-    assert read_curve(RunDir(tmp_path / "batch-1").curve) == read_curve(
-        RunDir(tmp_path / "alone").curve
-    )
+    batch, alone = episode_rows(tmp_path / "batch-1"), episode_rows(tmp_path / "alone")
+    if algo.startswith("dqn"):
+        assert batch == alone
+        assert read_curve(RunDir(tmp_path / "batch-1").curve) == read_curve(
+            RunDir(tmp_path / "alone").curve
+        )
+    else:
+        assert _close(batch, alone, 1e-4)
     from lkbench.run.evaluation import evaluate
     from lkbench.run.train import load_run
 

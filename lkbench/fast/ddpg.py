@@ -1,0 +1,194 @@
+"""DDAC (SB3's DDPG) and TD3 for a batch of agents, SB3's TD3 family batched.
+
+Each agent follows SB3's off-policy loop and TD3's update (``stable_baselines3/td3``,
+of which DDPG is the case of one critic, no target smoothing and no policy delay):
+actions uniform in the action box until ``learning_starts``, then the actor's; in the
+actor's [-1, 1] space the agent's Ornstein-Uhlenbeck noise is added (also during the
+warm-up, as SB3 does) and the sum clipped; the noise restarts at every episode end.
+Every ``train_freq`` steps past ``learning_starts``, ``gradient_steps`` updates on a
+batch of the agent's own memory: the critics regress ``r + gamma (1 - terminated)
+min_k Q_k'(s', pi'(s') + clipped noise)``; every ``policy_delay`` updates the actor
+ascends Q_1 and the targets move by ``tau``. Adam for both, no gradient clipping.
+
+As for DQN (:mod:`lkbench.fast.dqn`), the random streams are each agent's own, so a
+run is another sample of the algorithm, not a replay of SB3's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from lkbench.agents.params import DDACParams, TD3Params
+from lkbench.fast.nets import BatchMLP
+from lkbench.task.env import ACTION_HIGH, ACTION_LOW
+
+LOW = ACTION_LOW.astype(np.float64)
+HIGH = ACTION_HIGH.astype(np.float64)
+
+
+def scale(action: np.ndarray) -> np.ndarray:
+    """SB3's ``scale_action``: the action box -> [-1, 1]."""
+    return 2.0 * (action - LOW) / (HIGH - LOW) - 1.0
+
+
+def unscale(scaled: np.ndarray) -> np.ndarray:
+    """SB3's ``unscale_action``: [-1, 1] -> the action box."""
+    return LOW + 0.5 * (scaled + 1.0) * (HIGH - LOW)
+
+
+class BatchTD3:
+    """B DDAC or TD3 agents (one seed each) on B envs, as a ``BatchLearner``."""
+
+    def __init__(
+        self, feature_names: tuple[str, ...], params: DDACParams, seeds: Sequence[int]
+    ) -> None:
+        self.params = params
+        self.seeds = list(seeds)
+        td3 = isinstance(params, TD3Params)
+        self.policy_delay = 2 if td3 else 1
+        self.target_noise, self.noise_clip = (0.2, 0.5) if td3 else (0.0, 0.0)
+        self.algo = "td3" if td3 else "ddac"
+        inputs, arch = len(feature_names), list(params.net_arch)
+        self.feature_names = feature_names
+        torch.set_flush_denormal(True)  # see lkbench.fast.dqn
+        self.actor = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
+        self.actor_target = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
+        self.actor_target.copy_from(self.actor)
+        critic_seeds = [[s * 7919 + 1 + k for s in self.seeds] for k in range(2 if td3 else 1)]
+        self.critics = [BatchMLP([inputs + 3, *arch, 1], seeds) for seeds in critic_seeds]
+        self.critic_targets = [BatchMLP([inputs + 3, *arch, 1], seeds) for seeds in critic_seeds]
+        for copy, critic in zip(self.critic_targets, self.critics, strict=True):
+            copy.copy_from(critic)
+        lr = params.learning_rate
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, foreach=True)
+        critic_params = [p for c in self.critics for p in c.parameters()]
+        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, foreach=True)
+        self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
+        batch, size = len(self.seeds), params.buffer_size
+        self._obs = torch.zeros(batch, size, inputs)
+        self._next = torch.zeros(batch, size, inputs)
+        self._act = torch.zeros(batch, size, 3)
+        self._rew = torch.zeros(batch, size)
+        self._done = torch.zeros(batch, size)
+        self._pos = self._filled = self._updates = 0
+        self._current = torch.zeros(batch, inputs)
+        self._noise = np.zeros((batch, 3))
+        self._scaled = np.zeros((batch, 3))
+        self._step = 0
+
+    def begin(self, obs: np.ndarray) -> None:
+        self._current = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+
+    def _ou(self) -> np.ndarray:
+        """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
+        p = self.params
+        sigma = np.asarray(p.noise_sigma, dtype=np.float64)
+        for b, rng in enumerate(self._rngs):
+            self._noise[b] += -p.noise_theta * self._noise[b] + sigma * rng.normal(size=3)
+        return self._noise
+
+    def act(self, step: int, total_steps: int) -> np.ndarray:
+        self._step = step
+        if step - 1 < self.params.learning_starts:
+            raw = np.stack([rng.uniform(LOW, HIGH) for rng in self._rngs])
+        else:
+            with torch.no_grad():
+                out = self.actor(self._current.unsqueeze(1)).squeeze(1).numpy()
+            raw = unscale(out.astype(np.float64))
+        self._scaled = np.clip(scale(raw) + self._ou(), -1.0, 1.0)
+        return unscale(self._scaled)
+
+    def learn(
+        self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
+    ) -> None:
+        next_input = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        pos = self._pos
+        self._obs[:, pos] = self._current
+        self._next[:, pos] = next_input
+        self._act[:, pos] = torch.as_tensor(self._scaled, dtype=torch.float32)
+        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
+        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
+        self._pos = (pos + 1) % self.params.buffer_size
+        self._filled = min(self._filled + 1, self.params.buffer_size)
+        self._current = next_input
+        for b in np.flatnonzero(terminated | truncated):
+            self._noise[b] = 0.0  # SB3 resets the noise of an env whose episode ended
+        p = self.params
+        if self._step > p.learning_starts and self._step % p.train_freq == 0:
+            for _ in range(p.gradient_steps):
+                self._train()
+
+    def _train(self) -> None:
+        p = self.params
+        index = torch.as_tensor(
+            np.stack([rng.integers(0, self._filled, size=p.batch_size) for rng in self._rngs])
+        )
+        pick = index.unsqueeze(-1)
+        obs = torch.gather(self._obs, 1, pick.expand(-1, -1, self._obs.shape[2]))
+        nxt = torch.gather(self._next, 1, pick.expand(-1, -1, self._next.shape[2]))
+        act = torch.gather(self._act, 1, pick.expand(-1, -1, 3))
+        rew, done = torch.gather(self._rew, 1, index), torch.gather(self._done, 1, index)
+        with torch.no_grad():
+            noise = torch.zeros_like(act)
+            if self.target_noise > 0:  # TD3's target smoothing, each agent's own draws
+                draws = np.stack([rng.normal(size=act.shape[1:]) for rng in self._rngs])
+                noise = torch.as_tensor(draws * self.target_noise, dtype=torch.float32)
+                noise = noise.clamp(-self.noise_clip, self.noise_clip)
+            next_act = (self.actor_target(nxt) + noise).clamp(-1.0, 1.0)
+            next_in = torch.cat([nxt, next_act], dim=2)
+            next_q = torch.stack([t(next_in).squeeze(-1) for t in self.critic_targets]).min(0)
+            target = rew + (1.0 - done) * p.gamma * next_q.values
+        current = [c(torch.cat([obs, act], dim=2)).squeeze(-1) for c in self.critics]
+        loss = torch.stack([((q - target) ** 2).mean(1).sum() for q in current]).sum()
+        self.critic_opt.zero_grad()
+        loss.backward()
+        self.critic_opt.step()
+        self._updates += 1
+        if self._updates % self.policy_delay == 0:
+            q = self.critics[0](torch.cat([obs, self.actor(obs)], dim=2)).squeeze(-1)
+            actor_loss = -q.mean(1).sum()
+            self.actor_opt.zero_grad()
+            actor_loss.backward()
+            self.actor_opt.step()
+            for copy, net in zip(self.critic_targets, self.critics, strict=True):
+                copy.copy_from(net, p.tau)
+            self.actor_target.copy_from(self.actor, p.tau)
+            if not torch.isfinite(actor_loss):
+                raise FloatingPointError(f"a {self.algo} loss is not finite")
+
+    def restart(self, b: int, obs: np.ndarray) -> None:
+        self._current[b] = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+
+    def agent(self, b: int, env: gym.Env) -> Any:
+        """Agent b as an SB3 DDPG/TD3 on ``env`` (saved as model.zip, loaded and
+        evaluated by the reference path as any)."""
+        from stable_baselines3 import DDPG, TD3
+
+        from lkbench.agents.sb3 import SB3Agent
+
+        cls = TD3 if self.algo == "td3" else DDPG
+        model = cls(
+            "MlpPolicy", env, buffer_size=1, learning_rate=self.params.learning_rate,
+            gamma=self.params.gamma, tau=self.params.tau, seed=self.seeds[b], device="cpu",
+            policy_kwargs={"net_arch": list(self.params.net_arch)},
+        )  # fmt: skip
+        policy = model.policy
+        pairs: list[tuple[Any, BatchMLP]] = [
+            (policy.actor.mu, self.actor),
+            (policy.actor_target.mu, self.actor_target),
+        ]
+        for k, (critic, target) in enumerate(zip(self.critics, self.critic_targets, strict=True)):
+            pairs += [(policy.critic.q_networks[k], critic)]
+            pairs += [(policy.critic_target.q_networks[k], target)]
+        with torch.no_grad():
+            for module, batch in pairs:
+                linears = [m for m in module if isinstance(m, torch.nn.Linear)]
+                for linear, w, bias in zip(linears, batch.weights, batch.biases, strict=True):
+                    linear.weight.copy_(w[b].T)
+                    linear.bias.copy_(bias[b])
+        return SB3Agent(model, env, None)
