@@ -75,7 +75,7 @@ def plot_trajectory(
         typer.Option(help="The scenario of an `lkbench eval RUN --scenario S` (its eval-S/)."),
     ] = None,
 ) -> None:
-    """Draw the evaluation's trajectory.csv on the track, coloured by steering."""
+    """Draw the evaluation's trajectory (trajectory.csv.gz) on the track, coloured by steering."""
     from lkbench.core.jsonio import read_json
     from lkbench.core.paths import ensure_writable
     from lkbench.report.figures import trajectory_figure
@@ -84,7 +84,7 @@ def plot_trajectory(
     run = Path(run_dir)
     found = locate_evaluation(run, scenario)
     if found is None:
-        fail(f"{run}: no trajectory.csv and config.json here (run lkbench eval first)")
+        fail(f"{run}: no trajectory and config.json here (run lkbench eval first)")
         return
     evaluation, config = found
     cfg = read_json(config)

@@ -17,7 +17,6 @@ qlearn that has one).
 
 from __future__ import annotations
 
-import csv
 import io
 from collections import defaultdict
 from pathlib import Path
@@ -30,6 +29,7 @@ from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_atomic
 from lkbench.report.leaderboard import Run, contestant
 from lkbench.report.stats import stratified_bootstrap_ci
+from lkbench.run.rundir import read_rows
 from lkbench.scenario.tracks import compiled_track
 
 SCHEMES = ("none", "stuck", "out-of-track", "out-of-track+stuck")
@@ -67,8 +67,7 @@ def _save(plt, fig, out: Path) -> Path:
 
 
 def _read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
+    return read_rows(path)
 
 
 def _path_run(runs: list[Run], algos: tuple[str, ...], scenario: str) -> Run | None:
@@ -141,7 +140,7 @@ def _draw_path(plt, ax, track, rows: list[dict[str, str]], keep: np.ndarray):
 
 
 def trajectory_figure(trajectory: Path, scenario: str, title: str, out: Path) -> Path:
-    """A whole evaluation episode (trajectory.csv) on the track, coloured by steer."""
+    """A whole evaluation episode (its trajectory file) on the track, coloured by steer."""
     track, _ = compiled_track(scenario)
     rows = _read_csv(trajectory)
     if not rows:

@@ -7,7 +7,6 @@ every leaderboard number comes from.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -128,7 +127,7 @@ def evaluate(
     video_dir: Path | None = None,
 ) -> dict:
     """Evaluate a policy on fixed seeds with deterministic actions; the leaderboard's
-    only source of numbers. Writes ``eval.json`` and ``trajectory.csv`` (episode 0)
+    only source of numbers. Writes ``eval.json`` and ``trajectory.csv.gz`` (episode 0)
     into ``out`` when given, and a video of each episode (``episode-<k>.mp4``) into
     ``video_dir`` (the env must render ``rgb_array``).
     """
@@ -167,10 +166,7 @@ def evaluate(
         files = EvalDir(Path(out))
         files.path.mkdir(parents=True, exist_ok=True)
         write_json(files.result, result)
-        with files.trajectory.open("w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(TRAJECTORY_FIELDS)
-            writer.writerows(records[0].trajectory)
+        files.write_trajectory(TRAJECTORY_FIELDS, records[0].trajectory)
     return result
 
 

@@ -5,20 +5,29 @@ A training run (``lkbench train --out DIR``, a bench cell's ``run/``) holds
 per training episode), the model, ``checkpoint/`` while it runs, and ``summary.json``,
 written last: a directory without it is an unfinished run. An evaluation directory
 (``eval/`` of a cell, a run directory itself after ``lkbench eval``, or its
-``eval-<scenario>/``) holds ``eval.json`` and ``trajectory.csv`` (episode 0).
+``eval-<scenario>/``) holds ``eval.json`` and the trajectory of episode 0:
+``trajectory.csv.gz`` (float32 values, gzip without a timestamp, so the same run
+gives the same bytes), or ``trajectory.csv`` in records before lkbench 0.3.0.
 """
 
 from __future__ import annotations
 
+import csv
+import gzip
+import io
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from lkbench.core.errors import InputError
 
 #: A bench cell's directory holds its training run and its evaluation under these.
 CELL_RUN = "run"
 CELL_EVAL = "eval"
+#: The trajectory file of an evaluation.
+TRAJECTORY = "trajectory.csv.gz"
 
 
 @dataclass(frozen=True)
@@ -33,7 +42,31 @@ class EvalDir:
 
     @property
     def trajectory(self) -> Path:
-        return self.path / "trajectory.csv"
+        """The trajectory file there is (the compressed one when both could be)."""
+        compressed = self.path / TRAJECTORY
+        old = self.path / "trajectory.csv"
+        return old if old.is_file() and not compressed.is_file() else compressed
+
+    def write_trajectory(self, fields: tuple[str, ...], rows: list[tuple]) -> Path:
+        """Write the rows as float32 values (integers as they are), compressed."""
+        path = self.path / TRAJECTORY
+        text = io.StringIO()
+        writer = csv.writer(text)
+        writer.writerow(fields)
+        for row in rows:
+            writer.writerow([v if isinstance(v, int) else repr(float(np.float32(v))) for v in row])
+        with path.open("wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) as out:
+            out.write(text.getvalue().encode())
+        return path
+
+
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """The rows of a CSV file, compressed (``.gz``) or not."""
+    if path.suffix == ".gz":
+        with gzip.open(path, "rt", newline="") as f:
+            return list(csv.DictReader(f))
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
 
 
 @dataclass(frozen=True)

@@ -289,9 +289,10 @@ def test_plot_commands_draw_pngs(tmp_path):
     assert drawn.returncode == 0, drawn.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     nothing = invoke("plot", "trajectory", str(tmp_path))
-    assert nothing.returncode == 2 and "no trajectory.csv" in nothing.stderr
+    assert nothing.returncode == 2 and "no trajectory and config.json" in nothing.stderr
     other = invoke("plot", "trajectory", str(cell), "--scenario", "paper-track")
-    assert other.returncode == 2 and "no trajectory.csv" in other.stderr  # not evaluated there
+    assert other.returncode == 2  # not evaluated there
+    assert "no trajectory and config.json" in other.stderr
     figures = invoke("plot", "figures", "--results", str(FIXTURE), "--out", str(tmp_path / "f"))
     assert figures.returncode == 0, figures.stderr
     assert (tmp_path / "f" / "smoke-convergence.png").is_file()

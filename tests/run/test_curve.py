@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from lkbench.run.curve import curve_steps, read_curve
@@ -52,3 +53,24 @@ def test_curve_points_are_evaluated_under_scheme_none(tmp_path):
     assert rows
     assert all(row["steps"] == 120 for row in rows)  # the cap: nothing ended them early
     assert any(row["off_track_share"] > 0 for row in rows)  # it did leave the road
+
+
+def test_trajectories_are_compact_deterministic_and_readable(tmp_path):
+    """float32 values, gzip without a timestamp: the same rows give the same bytes; a
+    record of before 0.3.0 (trajectory.csv) still reads."""
+    from lkbench.run.rundir import EvalDir, read_rows
+
+    rows = [(1, 0.1, 2.0000000001, 3.5, -0.25, 0.0, 1.0, 0.0, 54.321, 1)]
+    fields = ("step", "x", "y", "s", "trackPos", "steer", "accel", "brake", "speedX", "on_curve")
+    first, second = EvalDir(tmp_path / "a"), EvalDir(tmp_path / "b")
+    for files in (first, second):
+        files.path.mkdir()
+        files.write_trajectory(fields, rows)
+    assert first.trajectory.read_bytes() == second.trajectory.read_bytes()
+    (row,) = read_rows(first.trajectory)
+    assert row["step"] == "1" and float(row["y"]) == 2.0  # float32: 2.0000000001 is 2
+    assert float(row["x"]) == float(np.float32(0.1))
+    old = EvalDir(tmp_path / "old")
+    old.path.mkdir()
+    (old.path / "trajectory.csv").write_text("step,x\n1,0.5\n")
+    assert old.trajectory.name == "trajectory.csv" and read_rows(old.trajectory)[0]["x"] == "0.5"

@@ -19,6 +19,7 @@ from lkbench.agents.params import QLearningParams
 from lkbench.agents.scripted import make_policy
 from lkbench.core.errors import InputError
 from lkbench.run.evaluation import evaluate
+from lkbench.run.rundir import read_rows
 from lkbench.run.train import TrainConfig, load_run, train
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.sensors import SENSOR_CONVENTION
@@ -135,8 +136,8 @@ def test_cli_train_then_eval(tmp_path, algo):
     result = json.loads((run / "eval.json").read_text())
     assert result["seeds"] == [1_000_000, 1_000_001]
     assert len(result["per_episode"]) == 2
-    header = (run / "trajectory.csv").read_text().splitlines()[0]
-    assert header.startswith("step,x,y,s,trackPos,steer")
+    rows = read_rows(run / "trajectory.csv.gz")
+    assert list(rows[0])[:6] == ["step", "x", "y", "s", "trackPos", "steer"]
     assert config["sensor_convention"] == SENSOR_CONVENTION
 
 
