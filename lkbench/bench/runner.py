@@ -63,18 +63,18 @@ class DirtyTree(InputError):
     """A reported suite asked to run from uncommitted changes to lkbench/."""
 
 
-def check_clean(suite: Suite, allow_dirty: bool) -> None:
+def check_clean(suite: Suite, allow_dirty: bool) -> bool:
     """Refuse a reported suite from a checkout with uncommitted changes to lkbench/:
-    its records would name a commit that is not the code that made them."""
-    if not suite.reported or allow_dirty:
-        return
+    its records would name a commit that is not the code that made them. Whether the
+    code has such changes (and the user allowed them: the cells are marked)."""
     changes = uncommitted_changes()
-    if changes:
+    if changes and suite.reported and not allow_dirty:
         shown = ", ".join(line[3:] for line in changes[:3]) + (", ..." if len(changes) > 3 else "")
         raise DirtyTree(
             f"suite {suite.name} is reported, and lkbench/ has uncommitted changes ({shown}): "
             "commit them, or run with --allow-dirty (its records are marked dirty)"
         )
+    return bool(changes)
 
 
 def check_continuation(directory: Path, ids: set[str], replace: bool) -> None:
@@ -182,9 +182,12 @@ def prepare(
     cells: list[Cell],
     results: Path,
     references: Sequence[ReferenceCell] = (),
+    mark_dirty: bool = False,
 ) -> list[CellState]:
     """Write suite.json and each cell.json; the cells' states (finished or not), the
-    reference cells' after the training cells'."""
+    reference cells' after the training cells'. ``mark_dirty``: the code has
+    uncommitted changes and the user allowed it (each cell.json, hence its record,
+    says ``allow_dirty``)."""
     directory = suite_directory(results, suite)
     meta: dict[str, Any] = {
         "suite": dataclasses.asdict(suite),
@@ -200,7 +203,8 @@ def prepare(
         cell_dir = directory / cell.cell_id
         cell_dir.mkdir(parents=True, exist_ok=True)
         if not (cell_dir / CELL).is_file():
-            write_json(cell_dir / CELL, cell.as_dict())
+            marked = {"allow_dirty": True} if mark_dirty else {}
+            write_json(cell_dir / CELL, cell.as_dict() | marked)
         states.append(CellState(cell, cell_dir))
     return states
 

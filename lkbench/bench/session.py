@@ -83,14 +83,14 @@ def run_suite(
     ``on_change`` every change while they run (the live display). Raises
     :class:`SuiteInterrupted` on Ctrl-C (the finished cells are kept), and
     :class:`lkbench.bench.runner.SuiteLocked` when another harness runs the suite."""
-    check_clean(suite, allow_dirty)
+    dirty = check_clean(suite, allow_dirty)
     cells = expand(suite)
     references = reference_cells(suite)
     directory = suite_directory(results, suite)
     with suite_lock(directory):
         ids = {c.cell_id for c in cells} | {c.cell_id for c in references}
         check_continuation(directory, ids, replace)
-        states = prepare(suite, cells, results, references)
+        states = prepare(suite, cells, results, references, mark_dirty=dirty and allow_dirty)
         reused = reuse_finished(states, results)
         runner = make_executor(executor, workers, ray_address)
         state = BenchState(states, runner.slots)

@@ -185,6 +185,61 @@ def _print_grid(directory: Path, rows, workers: int) -> None:
     console.print(f"estimated time left on {workers} workers: {duration(todo / workers)}")
 
 
+ResultsArgument = Annotated[
+    str, typer.Argument(help="A results directory (the project's: results).")
+]
+
+
+def verify(results: ResultsArgument = "results") -> None:
+    """Check every record of a results directory: its id is the digest of its
+    identity, its configuration and summary agree with it, it is strict JSON with
+    provenance, protocol-2 records from uncommitted code are marked; list orphans
+    (directories no suite lists, cells without a record). Exit 1 when anything fails."""
+    from lkbench.bench.verify import verify_results
+
+    with user_errors():
+        found = verify_results(Path(results))
+    for problem in found.problems:
+        errors.print(escape(problem), soft_wrap=True)
+    for orphan in found.orphans:
+        errors.print(f"orphan: {escape(str(orphan))}", soft_wrap=True)
+    console.print(
+        f"{found.checked} records checked: {len(found.problems)} problems, "
+        f"{len(found.orphans)} orphans (lkbench results prune {results}), "
+        f"{len(found.notes)} records of protocol 1 made from uncommitted changes",
+        soft_wrap=True,
+    )
+    if not found.ok:
+        raise typer.Exit(1)
+
+
+def prune(
+    results: ResultsArgument = "results",
+    yes: Annotated[bool, typer.Option("--yes", help="Delete without asking.")] = False,
+) -> None:
+    """Delete what no suite of a results directory lists (cells of older definitions
+    of a suite) and listed cells without a record (they run again with their suite);
+    a suite whose harness is running is left alone."""
+    from lkbench.bench.verify import prune as remove
+    from lkbench.bench.verify import verify_results
+
+    root = Path(results)
+    with user_errors():
+        orphans = verify_results(root).orphans
+    if not orphans:
+        console.print(f"{results}: nothing to prune")
+        return
+    console.print(f"{len(orphans)} directories no suite needs, e.g. {escape(str(orphans[0]))}")
+    if not yes and not typer.confirm("delete them?"):
+        raise typer.Exit(1)
+    removed = remove(root, orphans)
+    console.print(f"deleted {len(removed)} of {len(orphans)} (a running suite's are kept)")
+
+
 def register(app: typer.Typer) -> None:
     app.command("suites")(list_suites)
     app.command()(bench)
+    results = typer.Typer(help="Results directories: verify records, prune orphans.")
+    results.command()(verify)
+    results.command()(prune)
+    app.add_typer(results, name="results")

@@ -54,8 +54,8 @@ def test_a_reported_suite_refuses_uncommitted_code(tmp_path, monkeypatch):
     reported = load_suite(_suite(tmp_path, "reported: true\n"))
     with pytest.raises(DirtyTree, match=r"lkbench/task/env.py.*--allow-dirty"):
         check_clean(reported, allow_dirty=False)
-    check_clean(reported, allow_dirty=True)
-    check_clean(load_suite(_suite(tmp_path)), allow_dirty=False)  # a suite not reported
+    assert check_clean(reported, allow_dirty=True)  # dirty, allowed: its cells are marked
+    assert check_clean(load_suite(_suite(tmp_path)), allow_dirty=False)  # not reported
 
 
 def _finished(directory: Path, cell_id: str) -> None:
