@@ -1,0 +1,112 @@
+"""The fast path against the reference path, measured side by side in one process.
+
+1. Env steps per second: the reference env (highway-env's racetrack through
+   LaneKeepingEnv) and FastVecEnv batches of 1 to 256 envs, random actions, ended
+   envs reset (one numba thread unless --threads).
+2. Training steps per second per seed: ``train()`` (the reference path: the numpy
+   Q-learner, SB3's agents) against ``train_batch()`` of --batch seeds on the fast
+   path, the same algorithm, scenario and budget.
+
+Compilation and imports are paid before the clocks start. Ratios are what to read:
+both paths run under the same load.
+
+    python benchmarks/fast_speed.py [--scenario racetrack] [--steps 3000] [--batch 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lkbench.agents import one_torch_thread
+
+
+def env_rates(scenario: str, seconds: float) -> list[tuple[str, float]]:
+    from lkbench.fast.env import FastVecEnv
+    from lkbench.task.env import LaneKeepingEnv
+
+    rng = np.random.default_rng(0)
+    env = LaneKeepingEnv(scenario)
+    env.reset(seed=0)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        _, _, terminated, truncated, _ = env.step(rng.uniform([-1, 0, 0], [1, 1, 1]))
+        steps += 1
+        if terminated or truncated:
+            env.reset()
+    rows = [("reference env", steps / (time.perf_counter() - start))]
+    env.close()
+    for n in (1, 16, 64, 256):
+        batch = FastVecEnv(scenario, n)
+        batch.reset(list(range(n)))
+        actions = rng.uniform([-1, 0, 0], [1, 1, 1], size=(n, 3))
+        batch.step(actions)  # compiled before the clock
+        steps, start = 0, time.perf_counter()
+        while time.perf_counter() - start < seconds:
+            _, _, terminated, truncated, _ = batch.step(actions)
+            steps += n
+            for e in np.flatnonzero(terminated | truncated):
+                batch.reset_env(int(e))
+        rows.append((f"fast, {n} envs", steps / (time.perf_counter() - start)))
+    return rows
+
+
+def training_rates(
+    algo: str, scenario: str, steps: int, batch: int, work: Path
+) -> tuple[float, float]:
+    """(reference steps/s of one seed, fast steps/s per seed of a batch)."""
+    from lkbench.run.batch import train_batch
+    from lkbench.run.train import TrainConfig, train
+
+    def config(seed: int, name: str) -> TrainConfig:
+        return TrainConfig(algo, scenario, work / name, seed=seed, steps=steps)
+
+    train_batch([config(0, "warm-fast")])  # compile and import before the clocks
+    start = time.perf_counter()
+    train(config(0, "reference"))
+    reference = steps / (time.perf_counter() - start)
+    start = time.perf_counter()
+    train_batch([config(s, f"fast-{s}") for s in range(batch)])
+    fast = steps * batch / (time.perf_counter() - start)
+    return reference, fast
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scenario", default="racetrack")
+    parser.add_argument("--steps", type=int, default=3000, help="training budget per seed")
+    parser.add_argument("--batch", type=int, default=20, help="seeds in a fast-path batch")
+    parser.add_argument("--seconds", type=float, default=3.0, help="per env measurement")
+    parser.add_argument("--threads", type=int, default=1, help="numba threads")
+    parser.add_argument("--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac"])
+    args = parser.parse_args()
+    os.environ.setdefault("NUMBA_NUM_THREADS", str(args.threads))
+    one_torch_thread()
+    import numba
+
+    numba.set_num_threads(args.threads)
+    print(f"env steps per second, {args.scenario}, {args.threads} numba thread(s):")
+    rows = env_rates(args.scenario, args.seconds)
+    base = rows[0][1]
+    for name, rate in rows:
+        print(f"  {name:<16} {rate:>12,.0f}   x{rate / base:,.1f}")
+    print(f"training steps per second per seed, {args.steps:,} steps, fast batch of {args.batch}:")
+    work = Path(tempfile.mkdtemp(prefix="lkbench-speed-"))
+    try:
+        for algo in args.algos:
+            ref, fast = training_rates(algo, args.scenario, args.steps, args.batch, work)
+            print(f"  {algo:<13} reference {ref:>8,.0f}   fast {fast:>9,.0f}   x{fast / ref:,.1f}")
+            shutil.rmtree(work)
+            work.mkdir()
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
