@@ -44,6 +44,24 @@ def suite_directories(results: Path) -> list[Path]:
     return sorted(p.parent for p in results.glob("*/suite.json"))
 
 
+def is_tuning(name: str) -> bool:
+    """Tuning suites (``tune-*``, seeds 0-4): how settings were chosen, not results."""
+    return name.startswith("tune-")
+
+
+def is_reported(suite: SuiteResults) -> bool:
+    """Whether a suite's numbers are published: its suite file says ``reported``
+    (as recorded in suite.json, or the bundled file's key today)."""
+    if suite.suite.get("reported"):
+        return True
+    from lkbench.bench.suites import SuiteError, load_suite
+
+    try:
+        return load_suite(suite.name).reported
+    except (SuiteError, OSError, ValueError):
+        return False
+
+
 def coverage(suite: SuiteResults) -> str:
     seeds = sorted({r.seed for r in suite.runs})
     kind = "tuning seeds" if suite.name.startswith("tune-") else "held-out seeds"
@@ -75,13 +93,19 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         "cell's mean over its evaluation episodes (fixed seeds, deterministic actions). "
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
-        "## The paper's claims",
-        "",
-        markdown_claims(claims),
-        "",
-        "Verdicts are computed by the rules in `lkbench/report/claims.py` (and "
-        "docs/leaderboards.md).",
-        "",
+        *(
+            [
+                "## The paper's claims",
+                "",
+                markdown_claims(claims),
+                "",
+                "Verdicts are computed by the rules in `lkbench/report/claims.py` (and "
+                "docs/leaderboards.md).",
+                "",
+            ]
+            if claims
+            else []
+        ),
         "## Figures",
         "",
         *[f"![{f.stem}]({f.name})\n" for f in figures],
@@ -149,7 +173,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         if not suite.runs:
             continue
         rows = aggregate(suite.runs) + reference_rows(suite)
-        claims = claims_of(suite)
+        claims = [] if is_tuning(suite.name) else claims_of(suite)  # tuning: no claims
         figures = suite_figures(suite, rows, out)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
         write_atomic(out / f"{suite.name}.md", markdown(suite, rows, claims, figures).encode())
@@ -163,6 +187,13 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "rows": rows,
                 "claims": claims,
                 "figures": figures,
+                "kind": "tuning"
+                if is_tuning(suite.name)
+                else "reported"
+                if is_reported(suite)
+                else "other",
+                "complete": len(suite.runs) >= suite.cells,
+                "cells": suite.cells,
             }
         )
     if sections:

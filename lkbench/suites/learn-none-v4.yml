@@ -6,6 +6,7 @@
 # agent at 10 laps in at least 4 of 5 seeds on racetrack (highway-env) and sumo-oval
 # (SUMO).
 description: do the agents reach 10 laps on the dynamic car (-v4)? scheme none, racetrack and sumo-oval, held-out seeds 200-204
+reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]

@@ -18,6 +18,7 @@
 # (tune-noreplay-budget: 4 of 5 tuning seeds on sumo-oval at 10 laps within 400,000).
 # Every cell trains its whole budget, as the other agents' cells here did.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
+reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none]
 scenarios: [racetrack, sumo-oval]

@@ -10,6 +10,7 @@
 # takes to learn (DQN without replay's 400,000 steps would otherwise make its cells
 # alone many hours). As in standard and learn-schemes, whose cells these share.
 description: the paper's criterion (10 laps), 2 tracks per simulator, 5 held-out seeds
+reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack, paper-track, sumo-oval, paper-track-sumo]

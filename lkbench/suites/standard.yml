@@ -13,6 +13,7 @@
 # out-of-track+stuck)
 # stay in results/ under ids suite.json no longer lists.
 description: every algorithm x 4 schemes on racetrack, held-out seeds 100-104, learned = 10 laps
+reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
 terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack]

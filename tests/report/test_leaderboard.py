@@ -310,3 +310,62 @@ def test_a_partial_suite_s_claims_give_no_verdict(tmp_path):
     assert claims and {c.verdict for c in claims} == {f"partial: {suite.cells - 1} of 8 cells"}
     complete = claims_of(load_suite_results(FIXTURE / "smoke"))
     assert all(not c.verdict.startswith("partial") for c in complete)
+
+
+@pytest.fixture(scope="module")
+def three_kinds(tmp_path_factory) -> Path:
+    """The fixture suite three times: reported, as it is, and as a tuning suite."""
+    results = tmp_path_factory.mktemp("kinds") / "results"
+    for name in ("headline-suite", "smoke", "tune-smoke"):
+        shutil.copytree(FIXTURE / "smoke", results / name)
+    meta = read_json(results / "headline-suite" / "suite.json")
+    meta["suite"]["reported"] = True
+    write_json(results / "headline-suite" / "suite.json", meta)
+    out = results.parent / "boards"
+    write_leaderboards(results, out)
+    return out
+
+
+def test_the_page_opens_with_the_headline_and_folds_the_tuning_suites(three_kinds):
+    text = (three_kinds / "index.html").read_text()
+    order = [
+        text.index(n)
+        for n in (
+            'class="headline"',
+            "<nav>",
+            'id="headline-suite"',
+            'id="smoke"',
+            '<details id="tuning">',
+            'id="tune-smoke"',
+        )
+    ]
+    assert order == sorted(order)  # fmt: skip
+    tuning = text[text.index('<details id="tuning">') :]
+    assert "The paper's claims" not in tuning  # tuning suites claim nothing
+    assert "## The paper's claims" not in (three_kinds / "tune-smoke.md").read_text()
+    assert "## The paper's claims" in (three_kinds / "smoke.md").read_text()
+    assert '<div class="scroll"><table class="results">' in text
+    assert "0.0%" in text and "33,554.667" not in text  # formatted as the Markdown
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium (.ci/run installs it)")
+def test_the_page_fits_1400_pixels(three_kinds, tmp_path):
+    """At a 1,400 px window the page never scrolls sideways (tables scroll in their box)."""
+    probe = tmp_path / "probe.html"
+    probe.write_text(
+        (three_kinds / "index.html")
+        .read_text()
+        .replace(
+            "</body>",
+            "<script>document.title='width:'+document.documentElement.scrollWidth;</script></body>",
+        )
+    )
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path / 'p'}",
+             "--window-size=1400,2000"]  # fmt: skip
+    dom = subprocess.run(
+        [CHROMIUM, *flags, "--dump-dom", probe.as_uri()],
+        capture_output=True, text=True, timeout=120, check=True,
+    ).stdout  # fmt: skip
+    width = int(dom.split("<title>width:")[1].split("<")[0])
+    assert width <= 1400, width
