@@ -65,9 +65,9 @@ class BatchTD3:
         for copy, critic in zip(self.critic_targets, self.critics, strict=True):
             copy.copy_from(critic)
         lr = params.learning_rate
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, foreach=True)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
         critic_params = [p for c in self.critics for p in c.parameters()]
-        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, foreach=True)
+        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch, size = len(self.seeds), params.buffer_size
         self._obs = torch.zeros(batch, size, inputs)

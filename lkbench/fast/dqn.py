@@ -77,7 +77,7 @@ class BatchDQN:
         # arithmetic is ~100x slower on CPUs; flushed to zero they change nothing else.
         torch.set_flush_denormal(True)
         self.optimizer = torch.optim.Adam(
-            self.q_net.parameters(), lr=params.learning_rate, foreach=True
+            self.q_net.parameters(), lr=params.learning_rate, fused=True
         )
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch = len(self.seeds)

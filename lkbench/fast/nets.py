@@ -72,8 +72,11 @@ def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:
     grads = [p.grad for p in parameters if p.grad is not None]
     if not grads:
         return
-    squares = torch.stack([g.reshape(g.shape[0], -1).pow(2).sum(dim=1) for g in grads])
-    norms = squares.sum(dim=0).sqrt()
+    per_tensor = torch.stack(
+        [torch.linalg.vector_norm(g.reshape(g.shape[0], -1), dim=1) for g in grads]
+    )
+    norms = torch.linalg.vector_norm(per_tensor, dim=0)
     scale = (max_norm / (norms + 1e-6)).clamp(max=1.0)
-    for g in grads:
-        g.mul_(scale.reshape(-1, *([1] * (g.dim() - 1))))
+    if bool((scale < 1.0).any()):  # most updates are within the norm: nothing to scale
+        for g in grads:
+            g.mul_(scale.reshape(-1, *([1] * (g.dim() - 1))))
