@@ -118,9 +118,38 @@ def plot_figures(
         console.print(f"wrote {path}", soft_wrap=True)
 
 
+def compare(
+    first: Annotated[str, typer.Argument(help="A suite of the results (e.g. tune-path-fast).")],
+    second: Annotated[str, typer.Argument(help="The suite to compare it with.")],
+    results: ResultsOption = RUNS_RESULTS,
+    markdown: Annotated[
+        str | None, typer.Option(help="Write the tables here (default: print them).")
+    ] = None,
+) -> None:
+    """Compare two suites of the same cells (the fast and the reference path): per task
+    and algorithm the IQM [95% CI] of episodes to converge and of evaluation laps on
+    each, whether the intervals overlap, P(first > second); the claims' verdicts on both."""
+    from lkbench.report import equivalence
+    from lkbench.report.leaderboard import load_suite_results
+
+    root = Path(results)
+    for name in (first, second):
+        if not (root / name / "suite.json").is_file():
+            fail(f"{root / name}: no suite results here")
+    with user_errors():
+        text = equivalence.markdown(
+            load_suite_results(root / first), load_suite_results(root / second)
+        )
+    if markdown:
+        Path(markdown).write_text(text)
+    else:
+        console.print(text, soft_wrap=True, markup=False)
+
+
 def register(app: typer.Typer) -> None:
     app.command()(leaderboard)
     app.command()(claims)
+    app.command()(compare)
     plot = typer.Typer(help="Figures: a run's trajectory, a results directory's figures.")
     plot.command("trajectory")(plot_trajectory)
     plot.command("figures")(plot_figures)

@@ -98,3 +98,19 @@ def test_a_task_with_large_numbers_no_longer_decides_the_pooled_comparison():
             runs.append(_run("dqn", scheme, seed, episodes=20 + seed))
     b1 = _claim(evaluate_claims(runs), "b1")
     assert b1.verdict == SUPPORTED and "normalized difference over 4 tasks" in b1.measured
+
+
+def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
+    from lkbench.report.equivalence import compare, markdown
+    from lkbench.report.leaderboard import SuiteResults
+
+    same = [_run("dqn", "none", s, episodes=10 + s) for s in range(5)]
+    later = [_run("dqn", "none", s, episodes=100 + s) for s in range(5)]
+    a, b, c = (SuiteResults(name, {}, runs, 5) for name, runs in
+               (("fast", same), ("reference", same), ("slow", later)))  # fmt: skip
+    (episodes, laps) = compare(a, b)
+    assert episodes.overlap and episodes.probability == 0.5 and laps.overlap
+    (apart, _) = compare(c, a)
+    assert not apart.overlap and apart.probability == 1.0
+    text = markdown(a, c)
+    assert "| oval none penalised | dqn | episodes to converge |" in text and "**no**" in text

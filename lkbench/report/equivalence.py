@@ -1,0 +1,93 @@
+"""Two suites of the same cells on different paths, compared with the leaderboard's
+statistics: ``lkbench compare``.
+
+For each task (scenario x scheme x reward) and algorithm both suites have: the IQM
+with its 95% stratified bootstrap interval of episodes to converge and of evaluation
+laps on each path, whether the intervals overlap, and the probability that a run of
+the first suite has the larger value (0.5: neither path is ahead). Then each claim's
+verdict on each suite, and whether they agree. The rule of docs/fast-path.md: a suite's
+fast-path numbers may be reported once, on its tasks, the intervals overlap, the
+probabilities are near 0.5, and the verdicts agree.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from lkbench.bench.results import Run
+from lkbench.report.claims import evaluate_claims
+from lkbench.report.leaderboard import SuiteResults
+from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
+
+#: The measures compared: name -> the value of a run.
+MEASURES: dict[str, Callable[[Run], float | None]] = {
+    "episodes to converge": lambda r: float(r.episodes),
+    "evaluation laps": lambda r: r.evaluation["laps"],
+}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One measure of one algorithm on one task, on both suites."""
+
+    task: str
+    algo: str
+    measure: str
+    first: tuple[float, float, float]
+    second: tuple[float, float, float]
+    probability: float
+    """P(a run of the first suite > a run of the second)."""
+
+    @property
+    def overlap(self) -> bool:
+        return self.first[1] <= self.second[2] and self.second[1] <= self.first[2]
+
+
+def _groups(suite: SuiteResults) -> dict[tuple[str, str], list[Run]]:
+    groups: dict[tuple[str, str], list[Run]] = defaultdict(list)
+    for run in suite.runs:
+        groups[(f"{run.scenario} {run.termination} {run.reward}", run.contestant)].append(run)
+    return groups
+
+
+def compare(first: SuiteResults, second: SuiteResults) -> list[Comparison]:
+    """Every measure of every (task, algorithm) both suites have."""
+    a, b = _groups(first), _groups(second)
+    out = []
+    for key in sorted(set(a) & set(b)):
+        for measure, value in MEASURES.items():
+            x = [v for v in map(value, a[key]) if v is not None]
+            y = [v for v in map(value, b[key]) if v is not None]
+            if not x or not y:
+                continue
+            ci_x, ci_y = stratified_bootstrap_ci([x]), stratified_bootstrap_ci([y])
+            poi = probability_of_improvement([x], [y])
+            out.append(Comparison(key[0], key[1], measure, ci_x, ci_y, poi))
+    return out
+
+
+def markdown(first: SuiteResults, second: SuiteResults) -> str:
+    """The comparison table and the claims' verdicts side by side."""
+
+    def iqm(v: tuple[float, float, float]) -> str:
+        return f"{v[0]:.1f} [{v[1]:.1f}, {v[2]:.1f}]"
+
+    lines = [
+        f"| task | algorithm | measure | {first.name} | {second.name} | intervals overlap "
+        f"| P({first.name} > {second.name}) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in compare(first, second):
+        lines.append(
+            f"| {c.task} | {c.algo} | {c.measure} | {iqm(c.first)} | {iqm(c.second)} | "
+            f"{'yes' if c.overlap else '**no**'} | {c.probability:.2f} |"
+        )
+    verdicts = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
+    lines += ["", f"| claim | {first.name} | {second.name} | agree |", "|---|---|---|---|"]
+    for claim in evaluate_claims(first.runs):
+        other = verdicts.get(claim.claim, "-")
+        same = "yes" if other == claim.verdict else "**no**"
+        lines.append(f"| {claim.claim} | {claim.verdict} | {other} | {same} |")
+    return "\n".join(lines) + "\n"
