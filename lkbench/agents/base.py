@@ -33,10 +33,17 @@ class TrainingDiverged(RuntimeError):
 class Agent(Protocol):
     """A learning agent: trains on an env, then acts deterministically."""
 
-    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
+    def learn(
+        self,
+        total_steps: int,
+        callback: StepCallback,
+        start_step: int = 0,
+        on_boundary: Callable[[], None] | None = None,
+    ) -> None:
         """Train up to ``total_steps`` env steps in all (the env was given at
         construction); ``start_step`` > 0 continues a restored checkpoint, with the
-        exploration schedules where they were."""
+        exploration schedules where they were. ``on_boundary`` is called where the
+        learner has learned from every step so far (where a checkpoint is whole)."""
 
     def act(self, observation: np.ndarray, state: SCRState | None = None) -> np.ndarray:
         """The deterministic SCR action (steer, accel, brake) for an observation."""

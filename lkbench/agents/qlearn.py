@@ -14,6 +14,7 @@ epsilon-greedy with a linear schedule; the one-step Q-learning update
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -63,7 +64,13 @@ class QLearningAgent:
     def _epsilon(self, step: int, total_steps: int) -> float:
         return linear_epsilon(self.params, step, total_steps)
 
-    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
+    def learn(
+        self,
+        total_steps: int,
+        callback: StepCallback,
+        start_step: int = 0,
+        on_boundary: Callable[[], None] | None = None,
+    ) -> None:
         p = self.params
         env = self.env
         step_size = p.alpha / p.tilings
@@ -90,6 +97,8 @@ class QLearningAgent:
                 tiles = self._tiles(obs)
             if not callback(step):
                 return
+            if on_boundary is not None:  # this step's update is done
+                on_boundary()
 
     def save(self, directory: Path) -> Path:
         path = directory / MODEL_FILE

@@ -19,11 +19,15 @@ One torch thread per training process: see :func:`lkbench.agents.one_torch_threa
 
 from __future__ import annotations
 
+import pickle
+import random
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -38,6 +42,10 @@ from lkbench.task.sensors import SCRState
 
 MODEL_FILE = "model.zip"
 REPLAY_FILE = "replay_buffer.pkl"
+#: The random streams SB3 draws from while it learns (numpy's global generator for
+#: epsilon and replay batches, the action space's for random actions, torch's and
+#: Python's), saved with a checkpoint: a resumed run draws what it would have drawn.
+RNG_FILE = "rng_streams.pkl"
 
 
 class TiledActions(gym.ActionWrapper):
@@ -79,9 +87,17 @@ def _discrete_env(env: gym.Env, params: Any) -> tuple[gym.Env, ActionTiles, Stat
 class _Bridge(BaseCallback):
     """Our per-step callback and the NaN guard, inside SB3's training loop."""
 
-    def __init__(self, callback: StepCallback) -> None:
+    def __init__(
+        self, callback: StepCallback, on_boundary: Callable[[], None] | None = None
+    ) -> None:
         super().__init__()
         self.callback = callback
+        self.on_boundary = on_boundary
+
+    def _on_rollout_start(self) -> None:
+        """SB3 has stored the last step's transition and trained on it."""
+        if self.on_boundary is not None:
+            self.on_boundary()
 
     def _on_step(self) -> bool:
         step = self.num_timesteps
@@ -108,12 +124,18 @@ class SB3Agent:
         self.tiles = tiles
         self.states = states
 
-    def learn(self, total_steps: int, callback: StepCallback, start_step: int = 0) -> None:
+    def learn(
+        self,
+        total_steps: int,
+        callback: StepCallback,
+        start_step: int = 0,
+        on_boundary: Callable[[], None] | None = None,
+    ) -> None:
         # Continuing: SB3 counts from the loaded model's num_timesteps, so its
         # exploration and learning-rate schedules resume where they were.
         self.model.learn(
             total_timesteps=total_steps - start_step,
-            callback=_Bridge(callback),
+            callback=_Bridge(callback, on_boundary),
             reset_num_timesteps=start_step == 0,
         )
 
@@ -131,15 +153,31 @@ class SB3Agent:
         return path
 
     def save_checkpoint(self, directory: Path) -> None:
-        """The model (with its optimiser and step count) and, for the off-policy
-        learners, the replay memory, as SB3's CheckpointCallback saves them."""
+        """The model (with its optimiser and step count), for the off-policy learners
+        the replay memory, as SB3's CheckpointCallback saves them, and the random
+        streams SB3 draws from (``RNG_FILE``)."""
         self.save(directory)
         if getattr(self.model, "replay_buffer", None) is not None:
             cast(OffPolicyAlgorithm, self.model).save_replay_buffer(directory / REPLAY_FILE)
+        streams = {
+            "numpy": np.random.get_state(),
+            "torch": torch.get_rng_state(),
+            "python": random.getstate(),
+            "action_space": self.model.action_space.np_random.bit_generator.state,
+        }
+        with (directory / RNG_FILE).open("wb") as f:
+            pickle.dump(streams, f)
 
     def restore_checkpoint(self, directory: Path) -> None:
         if (directory / REPLAY_FILE).is_file():
             cast(OffPolicyAlgorithm, self.model).load_replay_buffer(directory / REPLAY_FILE)
+        if (directory / RNG_FILE).is_file():  # checkpoints of lkbench 0.3.0 on
+            with (directory / RNG_FILE).open("rb") as f:
+                streams = pickle.load(f)  # written by save_checkpoint above
+            np.random.set_state(streams["numpy"])
+            torch.set_rng_state(streams["torch"])
+            random.setstate(streams["python"])
+            self.model.action_space.np_random.bit_generator.state = streams["action_space"]
 
 
 def _common(params: Any, seed: int, tensorboard: str | None) -> dict[str, Any]:

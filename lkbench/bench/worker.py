@@ -1,11 +1,13 @@
 """One cell in its own process: ``python -m lkbench.bench.worker CELL_DIR``.
 
 A crash of libsumo or torch takes down this process only. A reference cell (a
-scripted driver) is evaluated without training. The cell starts from
-scratch every time (whatever an interrupted attempt left in ``run/`` and ``eval/`` is
-deleted first), trains (evaluating its learning curve on the way), evaluates at the
-end of its budget with protocol 2 (scheme ``none``, fixed seeds), and writes
-``record.json`` last, atomically. Exit code 0 means the record is there.
+scripted driver) is evaluated without training. A cell interrupted during training
+resumes from the last checkpoint of its ``run/`` (``train --resume``: the same
+episodes as an uninterrupted cell); otherwise it starts from scratch (whatever an
+attempt left is deleted first). It trains (evaluating its learning curve on the
+way), evaluates at the end of its budget with protocol 2 (scheme ``none``, fixed
+seeds), and writes ``record.json`` last, atomically. Exit code 0 means the record is
+there. A fast-path batch always starts from scratch.
 """
 
 from __future__ import annotations
@@ -31,20 +33,23 @@ from lkbench.bench.cells import (
 )
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
+from lkbench.run.checkpoints import has_checkpoint
 
 #: Seconds between progress reports while an episode is running.
 PROGRESS_INTERVAL_S = 1.0
 
 
-def _prepare(cell_dir: Path) -> dict[str, Any]:
-    """A cell's configuration, its directory cleared of an interrupted attempt."""
+def _prepare(cell_dir: Path, keep_checkpoint: bool = False) -> dict[str, Any]:
+    """A cell's configuration, its directory cleared of an interrupted attempt (but
+    for a training run with a checkpoint, when ``keep_checkpoint``)."""
     cell = read_json(cell_dir / CELL)
     if cell.get("protocol", 1) != PROTOCOL:
         raise InputError(
             f"{cell_dir}: a cell of protocol {cell.get('protocol', 1)}; this lkbench runs "
             f"protocol {PROTOCOL} (run the cell with the code that made it)"
         )
-    for partial in (RUN, EVAL, RECORD, PROGRESS):
+    resumable = keep_checkpoint and has_checkpoint(run_dir(cell_dir).path)
+    for partial in (EVAL, RECORD, PROGRESS) if resumable else (RUN, EVAL, RECORD, PROGRESS):
         target = cell_dir / partial
         if target.is_dir():
             shutil.rmtree(target)
@@ -63,14 +68,17 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
     """Train and evaluate the cell described by ``cell_dir/cell.json`` (a reference
     cell: evaluate its scripted driver); return its record."""
     one_torch_thread()  # before torch loads (train imports it)
-    cell = _prepare(cell_dir)
+    resume = has_checkpoint(run_dir(cell_dir).path)
+    cell = _prepare(cell_dir, keep_checkpoint=True)
     if is_reference(cell):
         return _finish(cell_dir, run_reference(cell))
     from lkbench.run.train import train
 
     start = time.perf_counter()
     reports = _Reports([cell_dir], cell["steps"])
-    summary = train(train_config(cell, cell_dir), on_step=lambda step, c: reports(step, [c]))
+    summary = train(
+        train_config(cell, cell_dir), on_step=lambda step, c: reports(step, [c]), resume=resume
+    )
     return _finish(cell_dir, evaluated_record(cell, cell_dir, summary, start))
 
 

@@ -10,8 +10,12 @@ Written whole or not at all: into ``checkpoint.tmp/``, then the old checkpoint i
 renamed ``checkpoint.old/``, the new one renamed into place and the old one deleted; a
 kill at any moment leaves a complete ``checkpoint/`` or ``checkpoint.old/``.
 
-A resumed run is the same run continued, not a replay of the uninterrupted one: the
-episode in progress at the checkpoint is lost and the next episode starts afresh.
+A checkpoint is marked due at the step that ends an episode and written at the next
+boundary the learner offers (``Agent.learn``'s ``on_boundary``), once it has learned
+from that step: SB3 stores a transition and trains after the step's callback, so a
+checkpoint written in the callback would lose them. With the env's generator as it
+was before the episode's reset and the learner's random streams, a resumed run
+continues the uninterrupted one exactly (tests/run: Q-learning and DQN).
 """
 
 from __future__ import annotations
@@ -45,6 +49,11 @@ def _candidates(run: Path) -> list[Path]:
     return [run / CHECKPOINT, run / f"{CHECKPOINT}.old"]
 
 
+def has_checkpoint(run: Path) -> bool:
+    """Whether a run directory holds a complete checkpoint to resume from."""
+    return any((directory / STATE).is_file() for directory in _candidates(run))
+
+
 def latest(run: Path) -> tuple[Path, CheckpointState]:
     """The newest complete checkpoint of a run (InputError when there is none)."""
     for directory in _candidates(run):
@@ -66,14 +75,21 @@ class Checkpointer:
         """The LaneKeepingEnv (unwrapped): its random generator is saved."""
         self.every_s = every_s
         self._last = time.monotonic()
+        self._pending: CheckpointState | None = None
 
     def after_step(self, step: int, log: Any) -> None:
         """``log``: the run's EpisodeLog (episodes so far, whether this step ended one,
-        wall time), read only when a checkpoint is due: this runs every training step."""
+        wall time), read only when a checkpoint is due: this runs every training step.
+        A due checkpoint waits for :meth:`at_boundary`."""
         if log.ended and time.monotonic() - self._last >= self.every_s:
-            rng = self.env.np_random.bit_generator.state
-            self.write(CheckpointState(step, log.episodes, log.wall_time_s, rng))
+            self._pending = CheckpointState(step, log.episodes, log.wall_time_s, log.rng_at_end)
             self._last = time.monotonic()
+
+    def at_boundary(self) -> None:
+        """The learner has learned from the last step: write a due checkpoint."""
+        if self._pending is not None:
+            self.write(self._pending)
+            self._pending = None
 
     def write(self, state: CheckpointState) -> None:
         tmp, final, old = (self.run / f"{CHECKPOINT}{suffix}" for suffix in (".tmp", "", ".old"))

@@ -164,6 +164,8 @@ class EpisodeLog(gym.Wrapper):
         self._start = time.perf_counter() - wall_time_s
         self.ended = False
         """Whether the last step ended an episode (checkpoints are taken then)."""
+        self.rng_at_end: dict[str, Any] = {}
+        """The env's generator's state when the last episode ended (before its reset)."""
         self._metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
 
     @property
@@ -188,6 +190,10 @@ class EpisodeLog(gym.Wrapper):
         self._metrics.update(info["scr"], float(action[0]), float(reward), info["termination"])
         self.ended = terminated or truncated
         if self.ended:
+            # The env's generator now, before the learner resets the env (SB3 resets it
+            # inside its step): a checkpoint restores it, and the resumed learner's
+            # first reset then starts the episode the uninterrupted run started.
+            self.rng_at_end = cast(Any, self.env.unwrapped).np_random.bit_generator.state
             row = episode_row(
                 self._metrics.summary(), self._episode, self._total_steps, self.wall_time_s
             )
@@ -296,7 +302,7 @@ def train(
         return not (config.stop_when_learned and convergence.episode is not None)
 
     try:
-        agent.learn(total, callback, start_step)
+        agent.learn(total, callback, start_step, on_boundary=checkpoints.at_boundary)
     finally:
         training_env.close()
     elapsed = time.perf_counter() - start

@@ -37,7 +37,7 @@ class _CenterlineLearner:
             "centerline", env.unwrapped.track, env.unwrapped.scenario.vehicle, 0
         )
 
-    def learn(self, total_steps: int, callback, start_step: int = 0) -> None:
+    def learn(self, total_steps: int, callback, start_step: int = 0, on_boundary=None) -> None:
         obs, info = self.env.reset(seed=0)
         for step in range(start_step + 1, total_steps + 1):
             obs, _, terminated, truncated, info = self.env.step(self.pilot.act(obs, info["scr"]))
