@@ -45,8 +45,8 @@ ROLES: dict[str, str] = {
     "fast": "the compiled, batched fast path: envs, episode metrics, batched learners",
     "run": "train (one run, a batch), evaluation, curve, checkpoints, run directory, provenance",
     "scr": "SCR protocol, UDP server, client",
-    "bench": "suites, cells, executors, runner, records read as runs",
-    "report": "statistics, leaderboards, claims, figures, web page, publish",
+    "bench": "suites, cells, executors, runner, records read as runs, verify",
+    "report": "statistics, leaderboards, claims, path comparison, figures, web page, publish",
     "cli": "one thin module per command group",
 }
 

@@ -47,6 +47,10 @@ class Verification:
     def ok(self) -> bool:
         return not self.problems and not self.orphans
 
+    def lines(self) -> list[str]:
+        """What ``lkbench results verify`` prints: each problem, then each orphan."""
+        return [*self.problems, *(f"orphan: {orphan}" for orphan in self.orphans)]
+
 
 def verify_results(results: Path) -> Verification:
     """Check every suite directory under ``results`` (see the module docstring)."""

@@ -199,10 +199,9 @@ def verify(results: ResultsArgument = "results") -> None:
 
     with user_errors():
         found = verify_results(Path(results))
-    for problem in found.problems:
-        errors.print(escape(problem), soft_wrap=True)
-    for orphan in found.orphans:
-        errors.print(f"orphan: {escape(str(orphan))}", soft_wrap=True)
+    lines = found.lines()
+    for line in lines:
+        errors.print(escape(line), soft_wrap=True)
     console.print(
         f"{found.checked} records checked: {len(found.problems)} problems, "
         f"{len(found.orphans)} orphans (lkbench results prune {results}), "

@@ -130,16 +130,9 @@ def compare(
     and algorithm the IQM [95% CI] of episodes to converge and of evaluation laps on
     each, whether the intervals overlap, P(first > second); the claims' verdicts on both."""
     from lkbench.report import equivalence
-    from lkbench.report.leaderboard import load_suite_results
 
-    root = Path(results)
-    for name in (first, second):
-        if not (root / name / "suite.json").is_file():
-            fail(f"{root / name}: no suite results here")
     with user_errors():
-        text = equivalence.markdown(
-            load_suite_results(root / first), load_suite_results(root / second)
-        )
+        text = equivalence.markdown(*equivalence.load_pair(Path(results), first, second))
     if markdown:
         Path(markdown).write_text(text)
     else:

@@ -15,10 +15,12 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 from lkbench.bench.results import Run
+from lkbench.core.errors import InputError
 from lkbench.report.claims import evaluate_claims
-from lkbench.report.leaderboard import SuiteResults
+from lkbench.report.leaderboard import SuiteResults, load_suite_results
 from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
 
 #: The measures compared: name -> the value of a run.
@@ -66,6 +68,14 @@ def compare(first: SuiteResults, second: SuiteResults) -> list[Comparison]:
             poi = probability_of_improvement([x], [y])
             out.append(Comparison(key[0], key[1], measure, ci_x, ci_y, poi))
     return out
+
+
+def load_pair(results: Path, first: str, second: str) -> tuple[SuiteResults, SuiteResults]:
+    """Two suites' results (InputError naming the one that is not there)."""
+    for name in (first, second):
+        if not (results / name / "suite.json").is_file():
+            raise InputError(f"{results / name}: no suite results here")
+    return load_suite_results(results / first), load_suite_results(results / second)
 
 
 def markdown(first: SuiteResults, second: SuiteResults) -> str:

@@ -12,7 +12,13 @@ RECORDS = sorted(ROOT.glob("results/*/*/record.json")) + sorted(
     ROOT.glob("tests/data/results-smoke/*/*/record.json")
 )
 TOP = {"cell_id", "cell", "eval", "wall_time_s", "run"}
-OPTIONAL_TOP = {"summary", "reused_from"}
+OPTIONAL_TOP = {"summary", "reused_from", "curve"}
+#: What protocol 2 added to a cell's configuration.
+PROTOCOL_2_CELL = {"curve_points", "curve_episodes", "path", "protocol"}
+CURVE_POINT = {
+    "point", "step", "episodes", "steps", "laps", "distance_m", "return", "mean_abs_track_pos",
+    "off_track_share",
+}  # fmt: skip
 TRAINING_CELL = {
     "suite", "algo", "scenario", "termination", "seed", "steps", "reward",
     "max_episode_steps", "learned_laps", "eval_episodes", "hp", "identity", "cell_id",
@@ -42,12 +48,18 @@ def test_a_record_has_the_documented_shape(path: Path):
     assert TOP <= set(record) <= TOP | OPTIONAL_TOP
     assert record["cell_id"] == path.parent.name == record["cell"]["cell_id"]
     cell = record["cell"]
+    protocol_2 = cell.get("protocol", 1) >= 2
     if cell.get("kind") == "reference":
-        assert set(cell) == REFERENCE_CELL and "summary" not in record
+        extra = {"path", "protocol"} if protocol_2 else set()
+        assert set(cell) == REFERENCE_CELL | extra and "summary" not in record
         assert record["cell_id"].startswith("ref-")
     else:
-        assert TRAINING_CELL <= set(cell) <= TRAINING_CELL | {"stop_when_learned"}
+        extra = PROTOCOL_2_CELL | {"stop_when_learned"} if protocol_2 else set()
+        assert TRAINING_CELL | (PROTOCOL_2_CELL if protocol_2 else set()) <= set(cell)
+        assert set(cell) <= TRAINING_CELL | {"stop_when_learned", "allow_dirty"} | extra
         assert SUMMARY <= set(record["summary"]) <= SUMMARY | {"steps_trained"}
+        assert ("curve" in record) == protocol_2
+        assert all(set(point) == CURVE_POINT for point in record.get("curve", []))
     assert set(record["eval"]) == {"mean", "per_episode"}
     assert len(record["eval"]["per_episode"]) == cell["eval_episodes"]
     assert all(set(e) == EPISODE for e in record["eval"]["per_episode"])
