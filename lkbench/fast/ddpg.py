@@ -31,6 +31,13 @@ LOW = ACTION_LOW.astype(np.float64)
 HIGH = ACTION_HIGH.astype(np.float64)
 
 
+def _copied(obs: np.ndarray) -> torch.Tensor:
+    """Observations as a tensor of their own: the env's buffer is overwritten by the
+    next step (``torch.as_tensor`` would share it, and every stored transition would
+    then hold the next state twice)."""
+    return torch.tensor(np.asarray(obs, dtype=np.float32))
+
+
 def scale(action: np.ndarray) -> np.ndarray:
     """SB3's ``scale_action``: the action box -> [-1, 1]."""
     return 2.0 * (action - LOW) / (HIGH - LOW) - 1.0
@@ -82,7 +89,7 @@ class BatchTD3:
         self._step = 0
 
     def begin(self, obs: np.ndarray) -> None:
-        self._current = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        self._current = _copied(obs)
 
     def _ou(self) -> np.ndarray:
         """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
@@ -106,7 +113,7 @@ class BatchTD3:
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
-        next_input = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        next_input = _copied(obs)
         pos = self._pos
         self._obs[:, pos] = self._current
         self._next[:, pos] = next_input
@@ -162,7 +169,7 @@ class BatchTD3:
                 raise FloatingPointError(f"a {self.algo} loss is not finite")
 
     def restart(self, b: int, obs: np.ndarray) -> None:
-        self._current[b] = torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        self._current[b] = _copied(obs)
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DDPG/TD3 on ``env`` (saved as model.zip, loaded and

@@ -97,8 +97,8 @@ class BatchDQN:
 
     def encode(self, obs: np.ndarray) -> torch.Tensor:
         """The network's input of observations: the features, or the binary tiles."""
-        if self._states is None:
-            return torch.as_tensor(np.asarray(obs, dtype=np.float32))
+        if self._states is None:  # a copy: the env's buffer is overwritten by its next step
+            return torch.tensor(np.asarray(obs, dtype=np.float32))
         index = np.empty((obs.shape[0], self.params.tilings), dtype=np.int64)
         code_tiles(obs, *self._states.arrays(), index)  # type: ignore[call-arg]
         out = torch.zeros(obs.shape[0], self.params.table_size)

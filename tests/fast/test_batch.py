@@ -117,3 +117,26 @@ def test_a_batched_agent_learns_alone_what_it_learns_in_a_batch(tmp_path, algo):
     _cfg, agent, env = load_run(tmp_path / "alone")
     assert evaluate(env, agent, episodes=1)["episodes"] == 1
     env.close()
+
+
+@pytest.mark.parametrize("algo", ["dqn", "ddac"])
+def test_stored_transitions_keep_their_own_states(algo):
+    """The env's observation buffer is overwritten every step: a learner that kept a
+    view of it would store every transition with the next state twice (and learn
+    nothing); each stored state must be the one observed."""
+    from lkbench.agents.base import load_hyperparameters
+    from lkbench.agents.catalog import algorithm
+    from lkbench.fast.learners import batch_learner
+    from lkbench.task.features import feature_set
+
+    names = feature_set("lane").names
+    params = load_hyperparameters(algo, "racetrack", {}, algorithm(algo).params)
+    learner = batch_learner(algo, names, params, [0, 1])
+    buffer = np.zeros((2, len(names)), dtype=np.float32)  # one buffer, as FastVecEnv's
+    learner.begin(buffer)
+    for step in (1, 2, 3):
+        learner.act(step, 100)
+        buffer[:] = step  # the env writes the next observation into the same buffer
+        learner.learn(buffer, np.zeros(2), np.zeros(2, bool), np.zeros(2, bool))
+    stored, following = learner._obs[0, :3, 0].tolist(), learner._next[0, :3, 0].tolist()
+    assert stored == [0.0, 1.0, 2.0] and following == [1.0, 2.0, 3.0]
