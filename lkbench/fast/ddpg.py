@@ -85,6 +85,7 @@ class BatchTD3:
         self._pos = self._filled = self._updates = 0
         self._current = torch.zeros(batch, inputs)
         self._noise = np.zeros((batch, 3))
+        self._sigma = np.asarray(params.noise_sigma, dtype=np.float64)
         self._scaled = np.zeros((batch, 3))
         self._step = 0
 
@@ -93,10 +94,9 @@ class BatchTD3:
 
     def _ou(self) -> np.ndarray:
         """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
-        p = self.params
-        sigma = np.asarray(p.noise_sigma, dtype=np.float64)
+        theta = self.params.noise_theta
         for b, rng in enumerate(self._rngs):
-            self._noise[b] += -p.noise_theta * self._noise[b] + sigma * rng.normal(size=3)
+            self._noise[b] += -theta * self._noise[b] + self._sigma * rng.normal(size=3)
         return self._noise
 
     def act(self, step: int, total_steps: int) -> np.ndarray:

@@ -68,6 +68,7 @@ class BatchDQN:
             if params.observation == "tiles"
             else None
         )
+        self._coding = self._states.arrays() if self._states is not None else ()
         inputs = params.table_size if self._states is not None else len(feature_names)
         sizes = [inputs, *params.net_arch, self.actions.n]
         self.q_net = BatchMLP(sizes, self.seeds)
@@ -100,7 +101,7 @@ class BatchDQN:
         if self._states is None:  # a copy: the env's buffer is overwritten by its next step
             return torch.tensor(np.asarray(obs, dtype=np.float32))
         index = np.empty((obs.shape[0], self.params.tilings), dtype=np.int64)
-        code_tiles(obs, *self._states.arrays(), index)  # type: ignore[call-arg]
+        code_tiles(obs, *self._coding, index)  # type: ignore[call-arg]
         out = torch.zeros(obs.shape[0], self.params.table_size)
         out.scatter_(1, torch.as_tensor(index), 1.0)
         return out

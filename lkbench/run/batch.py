@@ -27,7 +27,7 @@ from lkbench.core.jsonio import write_json
 from lkbench.fast.env import FastEnv, FastVecEnv
 from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
 from lkbench.fast.learners import batch_learner
-from lkbench.run.curve import curve_row, curve_steps, write_curve
+from lkbench.run.curve import CurvePoints, curve_steps
 from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir
@@ -63,26 +63,6 @@ def check_batch(configs: Sequence[TrainConfig]) -> None:
             raise InputError("the fast path has no stop_when_learned and no TensorBoard")
 
 
-class _Curve:
-    """One run's learning curve on the fast path (``LearningCurve``'s rule)."""
-
-    def __init__(self, steps: list[int], path: Path) -> None:
-        self.steps = steps[:-1]  # the last point is the final evaluation
-        self.passed = 0
-        self.rows: list[dict[str, Any]] = []
-        self.path = path
-
-    def due(self, step: int) -> int:
-        """The points passed at ``step`` if a new one is among them, else 0."""
-        passed = sum(step >= s for s in self.steps)
-        return passed if passed > self.passed else 0
-
-    def add(self, point: int, step: int, result: dict[str, Any]) -> None:
-        self.passed = point
-        self.rows.append(curve_row(point, step, result))
-        write_curve(self.path, self.rows)
-
-
 def train_batch(
     configs: Sequence[TrainConfig],
     on_step: Callable[[int, list[Convergence]], None] | None = None,
@@ -109,7 +89,7 @@ def train_batch(
     rows = [EpisodeRows(run.episodes) for run in runs]
     convergences = [Convergence(sc.episode.learned_laps, total) for _ in configs]
     curves = (
-        [_Curve(curve_steps(total, first.curve_points), run.curve) for run in runs]
+        [CurvePoints(curve_steps(total, first.curve_points), run.curve) for run in runs]
         if first.curve_points
         else []
     )

@@ -52,6 +52,34 @@ def final_row(points: int, step: int, result: dict[str, Any], episodes: int) -> 
     return curve_row(points, step, {"episodes": len(first), "mean": episode_means(first)})
 
 
+class CurvePoints:
+    """One run's curve points: which are due at a training reset, and the rows so far
+    (written to ``curve.csv`` as each is added). The reference trainer's
+    :class:`LearningCurve` and the fast path's batch trainer share this rule."""
+
+    def __init__(
+        self, steps: list[int], path: Path, kept: list[dict[str, Any]] | None = None
+    ) -> None:
+        """``steps``: the points' steps (the last is the final evaluation, not due
+        here); ``kept``: a resumed run's rows."""
+        self.steps = steps[:-1]
+        self.rows = list(kept or [])
+        self.passed = int(self.rows[-1]["point"]) if self.rows else 0
+        self.path = path
+        write_curve(path, self.rows)
+
+    def due(self, step: int) -> int:
+        """The last point passed at ``step`` if it is a new one, else 0 (an episode
+        that spans two points gives one row)."""
+        passed = sum(step >= s for s in self.steps)
+        return passed if passed > self.passed else 0
+
+    def add(self, point: int, step: int, result: dict[str, Any]) -> None:
+        self.passed = point
+        self.rows.append(curve_row(point, step, result))
+        write_curve(self.path, self.rows)
+
+
 class LearningCurve(gym.Wrapper):
     """Evaluates ``policy`` at the curve's points (all but the last), as the training
     env is about to reset; ``policy`` is set once the agent exists."""
@@ -70,30 +98,21 @@ class LearningCurve(gym.Wrapper):
         the training steps so far."""
         super().__init__(env)
         self.policy: Policy | None = None
-        self.rows = list(kept)
-        self._steps = steps[:-1]  # the last point is the final evaluation
-        self._passed = int(kept[-1]["point"]) if kept else 0
+        self.points = CurvePoints(steps, path, kept)
         self._episodes = episodes
         self._make_eval_env = make_eval_env
         self._eval_env: LaneKeepingEnv | None = None
-        self._path = path
         self._step = step
-        self._write()
 
     def reset(self, **kwargs: Any):
         step = self._step()
-        passed = sum(step >= s for s in self._steps)
-        if passed > self._passed and self.policy is not None:
-            self._passed = passed  # an episode that spans two points gives one row
+        point = self.points.due(step)
+        if point and self.policy is not None:
             if self._eval_env is None:
                 self._eval_env = self._make_eval_env()
             result = evaluate(self._eval_env, self.policy, episodes=self._episodes)
-            self.rows.append(curve_row(passed, step, result))
-            self._write()
+            self.points.add(point, step, result)
         return self.env.reset(**kwargs)
-
-    def _write(self) -> None:
-        write_curve(self._path, self.rows)
 
     def close(self) -> None:
         if self._eval_env is not None:
