@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
-from lkbench.fast.nets import BatchMLP
+from lkbench.fast.nets import BatchMLP, denormals_flushed
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
 LOW = ACTION_LOW.astype(np.float64)
@@ -62,7 +62,6 @@ class BatchTD3:
         self.algo = "td3" if td3 else "ddac"
         inputs, arch = len(feature_names), list(params.net_arch)
         self.feature_names = feature_names
-        torch.set_flush_denormal(True)  # see lkbench.fast.dqn
         self.actor = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
         self.actor_target = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
         self.actor_target.copy_from(self.actor)
@@ -127,8 +126,9 @@ class BatchTD3:
             self._noise[b] = 0.0  # SB3 resets the noise of an env whose episode ended
         p = self.params
         if self._step > p.learning_starts and self._step % p.train_freq == 0:
-            for _ in range(p.gradient_steps):
-                self._train()
+            with denormals_flushed():
+                for _ in range(p.gradient_steps):
+                    self._train()
 
     def _train(self) -> None:
         p = self.params

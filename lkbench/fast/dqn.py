@@ -27,7 +27,7 @@ import torch
 
 from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
-from lkbench.fast.nets import BatchMLP, clip_per_agent
+from lkbench.fast.nets import BatchMLP, clip_per_agent, denormals_flushed
 from lkbench.fast.qlearn import code_tiles
 
 #: SB3's DQN clips each update's gradients to this norm.
@@ -74,9 +74,6 @@ class BatchDQN:
         self.q_net = BatchMLP(sizes, self.seeds)
         self.q_target = BatchMLP(sizes, self.seeds)
         self.q_target.copy_from(self.q_net)
-        # Adam's second moments of unused weights decay into subnormal floats, whose
-        # arithmetic is ~100x slower on CPUs; flushed to zero they change nothing else.
-        torch.set_flush_denormal(True)
         self.optimizer = torch.optim.Adam(
             self.q_net.parameters(), lr=params.learning_rate, fused=True
         )
@@ -148,8 +145,9 @@ class BatchDQN:
         if step % max(self.params.target_update_interval, 1) == 0:
             self.q_target.copy_from(self.q_net)
         if step > self.learning_starts and step % self.train_freq == 0:
-            for _ in range(self.gradient_steps):
-                self._train()
+            with denormals_flushed():
+                for _ in range(self.gradient_steps):
+                    self._train()
 
     def _train(self) -> None:
         index = torch.as_tensor(

@@ -11,9 +11,10 @@ clips one agent's (``max_grad_norm``). Initialisation is torch's ``nn.Linear``'s
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import torch
 
@@ -80,3 +81,20 @@ def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:
     if bool((scale < 1.0).any()):  # most updates are within the norm: nothing to scale
         for g in grads:
             g.mul_(scale.reshape(-1, *([1] * (g.dim() - 1))))
+
+
+@contextlib.contextmanager
+def denormals_flushed() -> Iterator[None]:
+    """Flush subnormal floats to zero inside the block, and only there.
+
+    Adam's second moments of unused weights decay into subnormal floats, whose
+    arithmetic is ~100x slower on CPUs; flushed to zero they change nothing else.
+    The flag is the CPU's global state (MXCSR), so it is set around the gradient
+    steps and cleared after them: left on, it breaks code that later needs IEEE
+    subnormals in the same process (hypothesis refuses to run, for one).
+    """
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)

@@ -8,6 +8,7 @@ import shutil
 
 import numpy as np
 import pytest
+import torch
 
 from lkbench import scenario as scenario_io
 from lkbench.core.errors import InputError
@@ -140,3 +141,17 @@ def test_stored_transitions_keep_their_own_states(algo):
         learner.learn(buffer, np.zeros(2), np.zeros(2, bool), np.zeros(2, bool))
     stored, following = learner._obs[0, :3, 0].tolist(), learner._next[0, :3, 0].tolist()
     assert stored == [0.0, 1.0, 2.0] and following == [1.0, 2.0, 3.0]
+
+
+@pytest.mark.parametrize("algo", ["dqn", "ddac"])
+def test_training_leaves_the_process_with_ieee_subnormals(tmp_path, algo):
+    """The learners flush subnormals to zero for speed, a flag of the CPU's global
+    state: after training, the rest of the process must compute with subnormals again
+    (hypothesis, for one, refuses to run without them)."""
+    train_batch(
+        [TrainConfig(algo, "racetrack", tmp_path / "run", seed=0, steps=120,
+                     max_episode_steps=60, hp={"learning_starts": 20}, curve_points=1)]
+    )  # fmt: skip
+    smallest_normal = np.finfo(np.float64).tiny
+    assert np.float64(smallest_normal) / 2 > 0
+    assert torch.tensor([1e-40]).mul(1.0).item() > 0
