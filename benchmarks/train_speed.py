@@ -15,8 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 from lkbench.agents import one_torch_thread
-from lkbench.agents.base import load_hyperparameters
-from lkbench.agents.catalog import algorithm
+from lkbench.agents.builtin import BUILTINS
 from lkbench.task.env import LaneKeepingEnv
 
 
@@ -43,10 +42,10 @@ class ShapeTwin(gym.Env):
 
 
 def steps_per_second(algo: str, env: gym.Env, steps: int, scenario: str) -> float:
-    spec = algorithm(algo)
+    spec = BUILTINS[algo]
     warmup = 500
-    params = load_hyperparameters(algo, scenario, {"learning_starts": warmup}, spec.params)
-    agent = spec.make(env, params, seed=0, tensorboard=None)
+    params = spec.hyperparameters(scenario, {"learning_starts": warmup})
+    agent = spec.build(env, params, 0, None)
     marks: dict[str, float] = {}
 
     def clock(step: int) -> bool:

@@ -30,7 +30,7 @@ MOVED: dict[str, str] = {
     "lkbench.env": "lkbench.task.env",
     "lkbench.render": "lkbench.task.render",
     "lkbench.drivers": "lkbench.agents.scripted",
-    "lkbench.agents.registry": "lkbench.agents.catalog",
+    "lkbench.agents.registry": "lkbench.agents.builtin",
     "lkbench.agents.checks": "lkbench.agents.param_checks",
     "lkbench.train": "lkbench.run.train",
     "lkbench.evaluation": "lkbench.run.evaluation",

@@ -1,6 +1,7 @@
 """The contestants: tile-coded Q-learning (own), and Stable-Baselines3 agents.
 
-Every agent is reached through :data:`lkbench.agents.catalog.ALGORITHMS`; torch and
+Every agent, built-in or a user's, is reached through the contestant API
+(:mod:`lkbench.agents.contestant`; the built-ins are :mod:`lkbench.agents.builtin`); torch and
 Stable-Baselines3 are imported only when an SB3 agent is built. Importing lkbench
 changes nothing of the process: where a training process starts (``lkbench train``,
 a bench cell's worker, the benchmarks) it calls :func:`one_torch_thread`.

@@ -1,23 +1,20 @@
-"""What every agent offers, and hyperparameters as data.
+"""What every agent offers (the Agent protocol of the contestant API), and ``--hp``.
 
-Hyperparameters live in one YAML file per algorithm (``lkbench/hyperparams/<algo>.yml``)
-with a ``default`` entry and optional entries per scenario; ``--hp key=value``
-overrides them. Each algorithm declares its hyperparameters as a frozen dataclass, so
-an unknown key is an error, never silently ignored.
+A contestant's settings (:mod:`lkbench.agents.contestant`; the built-ins' are
+``lkbench/hyperparams/<algo>.yml``) have a ``default`` entry and optional entries per
+scenario; ``--hp key=value`` overrides them. A contestant that declares its
+hyperparameters as a frozen dataclass gets every key and value checked.
 """
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Callable, Mapping
-from importlib import resources
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 import yaml
 
-from lkbench.agents.param_checks import checked
 from lkbench.core.errors import InputError
 from lkbench.task.sensors import SCRState
 
@@ -51,33 +48,26 @@ class Agent(Protocol):
     def save(self, directory: Path) -> Path:
         """Write the model into ``directory``; return the file."""
 
+
+class Checkpointable(Agent, Protocol):
+    """An agent a killed run can continue: optional for a contestant (without these
+    two methods, a killed cell or ``train`` run starts over). The built-ins have them."""
+
     def save_checkpoint(self, directory: Path) -> None:
         """Write what continuing needs: the model (as ``save``), the replay memory
         where there is one, the learner's random generators. Called inside ``learn``
         (from the callback), between two steps."""
 
     def restore_checkpoint(self, directory: Path) -> None:
-        """Take back what ``save_checkpoint`` wrote beside the model (the registry's
-        loader has read the model from the same directory)."""
+        """Take back what ``save_checkpoint`` wrote beside the model (the contestant's
+        ``load`` has read the model from the same directory)."""
 
 
-def load_hyperparameters(
-    algo: str, scenario: str, overrides: Mapping[str, Any], schema: type
-) -> Any:
-    """The resolved hyperparameters: YAML default < YAML scenario entry < overrides."""
-    path = Path(str(resources.files("lkbench.hyperparams") / f"{algo}.yml"))
-    table = yaml.safe_load(path.read_text()) or {}
-    values: dict[str, Any] = dict(table.get("default") or {})
-    values.update(table.get(scenario) or {})
-    values.update(overrides)
-    known = {f.name for f in dataclasses.fields(schema)}
-    unknown = sorted(set(values) - known)
-    if unknown:
-        raise InputError(
-            f"unknown hyperparameter(s) {', '.join(unknown)} for {algo}; "
-            f"known: {', '.join(sorted(known))}"
-        )
-    return schema(**checked(schema, values, algo))
+def checkpointable(agent: Agent) -> bool:
+    """Whether an agent can be checkpointed (and a run of it resumed)."""
+    return callable(getattr(agent, "save_checkpoint", None)) and callable(
+        getattr(agent, "restore_checkpoint", None)
+    )
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:

@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 from lkbench.bench.suites import Suite, estimate_cell_seconds
+from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json
 from lkbench.core.source import source_digest
 from lkbench.core.version import __version__
@@ -107,6 +108,8 @@ class Cell:
     """Training ends with the first episode of the learned laps (the suite's key)."""
     path: str = "reference"
     """The simulation path that runs the cell (``reference`` or ``fast``)."""
+    contestant_source: str | None = None
+    """The spec that finds a contestant from outside lkbench (None: by its name)."""
     protocol: int = PROTOCOL
     identity: dict[str, Any] = field(default_factory=dict, compare=False)
     """What the id hashes: this configuration, the resolved hyperparameters, the
@@ -172,16 +175,23 @@ def _cells_of(
     suite: Suite, sc: Scenario, scenario: str, scenario_sha: str, reward: str, algo: str, hp: dict
 ) -> list[Cell]:
     """The cells of one (scenario, reward, algorithm, override set): scheme x seed."""
-    from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.catalog import algorithm
+    from lkbench.agents.contestant import as_dict, budget, with_budget
+    from lkbench.agents.discovery import resolve
 
     cells = []
-    params = load_hyperparameters(algo, sc.name, hp, algorithm(algo).params)
-    steps = suite.steps.get(algo, params.total_steps)
-    params = dataclasses.replace(params, total_steps=steps)  # the budget the cell runs
+    contestant = resolve(algo)
+    params = contestant.hyperparameters(sc.name, hp)
+    steps = suite.steps.get(algo) or budget(params)
+    if not steps:
+        raise InputError(
+            f"{suite.source}: {contestant.name} has no total_steps in its settings; "
+            f"give steps.{algo} in the suite"
+        )
+    params = with_budget(params, steps)  # the budget the cell runs
+    outside = contestant.identity()  # empty for the built-ins
     for termination, seed in itertools.product(suite.terminations, suite.seeds):
-        config = {
-            "algo": algo,
+        config: dict[str, Any] = {
+            "algo": contestant.name,
             "scenario": scenario,
             "termination": termination,
             "seed": seed,
@@ -195,14 +205,15 @@ def _cells_of(
             "hp": hp,
             "stop_when_learned": suite.stop_when_learned,
             "path": suite.path,
-        }
+        } | ({"contestant_source": contestant.source} if outside else {})
         identity = (
             config
+            | outside
             | code_identity()
             | {
                 "scenario": sc.name,
                 "scenario_sha256": scenario_sha,
-                "hyperparameters": dataclasses.asdict(params),
+                "hyperparameters": as_dict(params),
                 "termination_revision": termination_scheme(termination).revision,
                 "eval_termination": EVAL_TERMINATION,
             }

@@ -155,17 +155,18 @@ def load_suite(name_or_path: str | Path) -> Suite:
     _check_values(values, path.parent, report)
     if problems:
         raise SuiteError(problems)
+    base = path.parent
     return Suite(
         name=path.stem,
-        algorithms=tuple(values["algorithms"]),
+        algorithms=tuple(algorithm_ref(a, base) for a in values["algorithms"]),
         terminations=tuple(values["terminations"]),
         scenarios=tuple(_scenario_ref(s, path.parent) for s in values["scenarios"]),
         seeds=tuple(values["seeds"]),
         description=str(values.get("description") or ""),
         rewards=_as_tuple(values.get("reward")),
-        steps=dict(values.get("steps") or {}),
+        steps={algorithm_ref(a, base): n for a, n in (values.get("steps") or {}).items()},
         hyperparameters={
-            algo: tuple(dict(o) for o in _as_list(overrides))
+            algorithm_ref(algo, base): tuple(dict(o) for o in _as_list(overrides))
             for algo, overrides in (values.get("hyperparameters") or {}).items()
         },
         max_episode_steps=values.get("max_episode_steps"),
@@ -206,20 +207,26 @@ def _scenario_ref(name: str, base: Path) -> str:
     return name
 
 
+def algorithm_ref(spec: str, base: Path) -> str:
+    """A contestant's name or ``module:factory`` stays as given; ``file.py:factory`` is
+    made absolute (relative to the suite), so that every worker finds the file."""
+    target, sep, attribute = spec.rpartition(":")
+    if sep and target.endswith(".py"):
+        return f"{(base / target).expanduser().resolve()}:{attribute}"
+    return spec
+
+
 def _is_positive_int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and value > 0
 
 
 def _check_values(values: dict[str, Any], base: Path, report) -> None:
     """Check every value's type and name; ``report(key, message)`` for each problem."""
-    from lkbench.agents.catalog import ALGORITHMS
+    from lkbench.agents.discovery import resolve as resolve_contestant
     from lkbench.task.rewards import REWARDS
     from lkbench.task.termination import TERMINATIONS
 
-    names: dict[str, Mapping[str, object]] = {
-        "algorithms": ALGORITHMS,
-        "terminations": TERMINATIONS,
-    }
+    names: dict[str, Mapping[str, object]] = {"terminations": TERMINATIONS}
     for key in _LIST_KEYS:
         items = values[key]
         if not isinstance(items, list) or not items:
@@ -235,6 +242,11 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 report(key, f"{key!r} entries must be names, got {item!r}")
             elif key in names and item not in names[key]:
                 report(key, f"unknown {key[:-1]} {item!r}; choose from {', '.join(names[key])}")
+            elif key == "algorithms":
+                try:
+                    resolve_contestant(algorithm_ref(item, base))
+                except InputError as err:
+                    report(key, str(err))
             elif key == "scenarios":
                 try:
                     resolve(_scenario_ref(item, base))
@@ -260,7 +272,9 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
             elif key == "steps" and not _is_positive_int(value):
                 report(key, f"steps.{algo} must be a positive integer, got {value!r}")
             elif key == "hyperparameters":
-                _check_override_sets(algo, value, lambda m: report("hyperparameters", m))
+                _check_override_sets(
+                    algorithm_ref(algo, base), value, lambda m: report("hyperparameters", m)
+                )
     for key in ("max_episode_steps", "learned_laps", "eval_episodes", "curve_episodes"):
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
@@ -294,11 +308,10 @@ def _check_override_sets(algo: str, value: Any, report) -> None:
 def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
     """What is wrong with a suite's overrides for ``algo`` (unknown key, bad type or
     range), checked as ``--hp`` is; None when they resolve."""
-    from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.catalog import algorithm
+    from lkbench.agents.discovery import resolve as resolve_contestant
 
     try:
-        load_hyperparameters(algo, "default", overrides, algorithm(algo).params)
+        resolve_contestant(algo).hyperparameters("default", overrides)
     except ValueError as err:
         return str(err)
     return None

@@ -151,10 +151,11 @@ def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
 
 def train_config(cell: dict[str, Any], cell_dir: Path):
     """The training configuration of a cell (its run directory inside the cell's)."""
+    from lkbench.agents.contestant import recorded_spec
     from lkbench.run.train import TrainConfig
 
     return TrainConfig(
-        algo=cell["algo"],
+        algo=recorded_spec(cell),
         scenario=cell["scenario"],
         out=run_dir(cell_dir).path,
         termination=cell["termination"],

@@ -9,7 +9,7 @@ from typing import Annotated, Any
 
 import typer
 
-from lkbench.agents.catalog import ALGORITHMS
+from lkbench.agents.builtin import BUILTINS
 from lkbench.cli.common import (
     NoisyOption,
     ScenarioArg,
@@ -30,12 +30,16 @@ def list_algorithms(
         str, typer.Option(help="Show the defaults that apply on this scenario.")
     ] = "racetrack",
 ) -> None:
-    """List the algorithms and their default hyperparameters (YAML, for a scenario)."""
-    from lkbench.agents.catalog import describe_algorithms
+    """List every contestant (the built-ins and those installed packages register),
+    where it comes from, and the settings it trains with on a scenario.
+
+    Your own algorithm enters as --algo package.module:factory or
+    --algo path/to/file.py:factory (docs/contestants.md)."""
+    from lkbench.agents.discovery import contestant_lines
     from lkbench.scenario import load
 
     with user_errors():
-        lines = describe_algorithms(load(scenario).name)
+        lines = contestant_lines(load(scenario).name)
     for line in lines:
         console.print(line, soft_wrap=True)
 
@@ -119,7 +123,11 @@ def drive(
 def train(
     out: Annotated[str, typer.Option(help="Run directory to write.")],
     algo: Annotated[
-        str | None, typer.Option(help=f"Algorithm: {', '.join(ALGORITHMS)} (lkbench algos).")
+        str | None,
+        typer.Option(
+            help=f"Algorithm: {', '.join(BUILTINS)}, an installed one, or your own as "
+            "package.module:factory or file.py:factory (lkbench algos)."
+        ),
     ] = None,
     scenario: Annotated[
         str | None, typer.Option(help="Bundled scenario name or scenario file.")

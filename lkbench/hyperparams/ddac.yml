@@ -1,6 +1,6 @@
 # DDAC (DDPG + stateful OU noise). Keys: the fields of lkbench.agents.params.DDACParams.
 default:
-  total_steps: 30000
+  total_steps: 80000  # the benchmark's budget (every reported suite trains this; learn-none's comment says how it was chosen)
   net_arch: [64, 64]
   learning_rate: 0.001
   buffer_size: 100000

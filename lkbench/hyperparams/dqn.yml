@@ -1,6 +1,6 @@
 # Tiled DQN with replay. Keys: the fields of lkbench.agents.params.DQNParams.
 default:
-  total_steps: 30000
+  total_steps: 80000  # the benchmark's budget (every reported suite trains this; learn-none's comment says how it was chosen)
   net_arch: [64, 64]
   learning_rate: 0.001
   buffer_size: 50000

@@ -1,7 +1,7 @@
 # Tile-coded Q-learning. Keys: the fields of lkbench.agents.params.QLearningParams.
 # "default" applies everywhere; an entry named after a scenario overrides it there.
 default:
-  total_steps: 80000
+  total_steps: 150000  # the benchmark's budget (every reported suite trains this; learn-none's comment says how it was chosen)
   tiles: 8
   tilings: 8
   table_size: 65536

@@ -20,8 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from lkbench.agents.base import load_hyperparameters
-from lkbench.agents.catalog import algorithm
+from lkbench.agents.discovery import resolve
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import write_json
 from lkbench.fast.env import FastEnv, FastVecEnv
@@ -75,17 +74,22 @@ def train_batch(
         sc, len(configs), [c.termination for c in configs], first.reward, first.features,
         first.max_episode_steps,
     )  # fmt: skip
-    algo = algorithm(first.algo)
-    params = load_hyperparameters(first.algo, sc.name, first.hp, algo.params)
+    contestant = resolve(first.algo)
+    if contestant.identity():
+        raise InputError(
+            f"{contestant.name} ({contestant.origin}): the fast path runs the built-in "
+            "agents only; run it on the reference path"
+        )
+    params = contestant.hyperparameters(sc.name, first.hp)
     total = first.steps or params.total_steps
     params = dataclasses.replace(params, total_steps=total)
     runs = [RunDir(Path(c.out)) for c in configs]
     for config, run in zip(configs, runs, strict=True):
         run.path.mkdir(parents=True, exist_ok=True)
         run.summary.unlink(missing_ok=True)
-        resolved = resolved_config(config, vec, params) | {"path": "fast"}
+        resolved = resolved_config(config, vec, params, contestant) | {"path": "fast"}
         write_json(run.config, resolved | {"run": run_info()})
-    learner = batch_learner(first.algo, vec.features.names, params, [c.seed for c in configs])
+    learner = batch_learner(contestant.name, vec.features.names, params, [c.seed for c in configs])
     rows = [EpisodeRows(run.episodes) for run in runs]
     convergences = [Convergence(sc.episode.learned_laps, total) for _ in configs]
     curves = (

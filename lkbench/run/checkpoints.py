@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lkbench.agents.base import checkpointable
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 
@@ -76,11 +77,15 @@ class Checkpointer:
         self.every_s = every_s
         self._last = time.monotonic()
         self._pending: CheckpointState | None = None
+        self.enabled = checkpointable(agent)
+        """False for a contestant whose agents cannot be checkpointed: none is taken."""
 
     def after_step(self, step: int, log: Any) -> None:
         """``log``: the run's EpisodeLog (episodes so far, whether this step ended one,
         wall time), read only when a checkpoint is due: this runs every training step.
         A due checkpoint waits for :meth:`at_boundary`."""
+        if not self.enabled:
+            return
         if log.ended and time.monotonic() - self._last >= self.every_s:
             self._pending = CheckpointState(step, log.episodes, log.wall_time_s, log.rng_at_end)
             self._last = time.monotonic()

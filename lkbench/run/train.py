@@ -21,8 +21,15 @@ import gymnasium as gym
 import numpy as np
 
 from lkbench import scenario as scenario_io
-from lkbench.agents.base import load_hyperparameters
-from lkbench.agents.catalog import algorithm
+from lkbench.agents.contestant import (
+    Contestant,
+    as_dict,
+    budget,
+    from_record,
+    recorded_spec,
+    with_budget,
+)
+from lkbench.agents.discovery import resolve
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.run.checkpoints import CHECKPOINT_EVERY_S, Checkpointer, latest
@@ -238,20 +245,23 @@ def train(
 
     ``resume`` continues a killed run of the same configuration (:func:`resume_config`)
     from its last checkpoint, keeping the episodes finished before it."""
-    algo = algorithm(config.algo)
+    contestant = resolve(config.algo)
     if config.tensorboard:
         _require_tensorboard()
     out = Path(config.out)
     run = RunDir(out)
     checkpoint, state = latest(out) if resume else (None, None)
     env = make_env(config)
-    params = load_hyperparameters(config.algo, env.scenario.name, config.hp, algo.params)
-    total = config.steps or params.total_steps
-    params = dataclasses.replace(params, total_steps=total)  # the record says the budget used
+    params = contestant.hyperparameters(env.scenario.name, config.hp)
+    total = config.steps or budget(params)
+    if not total:
+        raise InputError(f"{contestant.name} has no total_steps in its settings: give --steps")
+    params = with_budget(params, total)  # the record says the budget used
     out.mkdir(parents=True, exist_ok=True)
     run.summary.unlink(missing_ok=True)
     if state is None:
-        write_json(run.config, resolved_config(config, env, params) | {"run": run_info()})
+        resolved = resolved_config(config, env, params, contestant)
+        write_json(run.config, resolved | {"run": run_info()})
         kept: list[dict[str, Any]] = []
     else:
         recorded = read_json(run.config)
@@ -282,9 +292,9 @@ def train(
         )
         training_env = curve
     if checkpoint is None:
-        agent = algo.make(training_env, params, config.seed, config.tensorboard)
+        agent = contestant.build(training_env, params, config.seed, config.tensorboard)
     else:
-        agent = algo.load(checkpoint, training_env, params)
+        agent = contestant.load(checkpoint, training_env, params)
         agent.restore_checkpoint(checkpoint)
         assert state is not None  # a checkpoint comes with its state
         env.np_random.bit_generator.state = state.env_rng
@@ -316,20 +326,28 @@ def train(
     return summary
 
 
-def resolved_config(config: TrainConfig, env: Any, params: Any) -> dict[str, Any]:
+def resolved_config(
+    config: TrainConfig, env: Any, params: Any, contestant: Contestant
+) -> dict[str, Any]:
     """What config.json records of a run: its configuration with every default made
     explicit (the budget, the scenario file, the feature set, the episode cap, the
-    resolved hyperparameters) and the sensor convention."""
-    return dataclasses.asdict(config) | {
-        "out": str(config.out),
-        "steps": params.total_steps,
-        "scenario_file": env.scenario.source,
-        "features": env.features.name,
-        "learned_laps": env.scenario.episode.learned_laps,
-        "max_episode_steps": env.max_steps,
-        "hyperparameters": dataclasses.asdict(params),
-        "sensor_convention": SENSOR_CONVENTION,
-    }
+    resolved hyperparameters), the sensor convention, the contestant by its name and,
+    for one from outside lkbench, where it came from (:meth:`Contestant.identity`)."""
+    return (
+        dataclasses.asdict(config)
+        | contestant.identity()
+        | {
+            "algo": contestant.name,
+            "out": str(config.out),
+            "steps": budget(params),
+            "scenario_file": env.scenario.source,
+            "features": env.features.name,
+            "learned_laps": env.scenario.episode.learned_laps,
+            "max_episode_steps": env.max_steps,
+            "hyperparameters": as_dict(params),
+            "sensor_convention": SENSOR_CONVENTION,
+        }
+    )
 
 
 def run_summary(
@@ -369,7 +387,8 @@ def resume_config(run_dir: Path) -> TrainConfig:
         raise InputError(f"{run_dir}: not a run directory (no config.json) to resume")
     recorded = read_json(run.config)
     names = {f.name for f in dataclasses.fields(TrainConfig)}
-    return TrainConfig(**{k: v for k, v in recorded.items() if k in names} | {"out": run_dir})
+    kept = {k: v for k, v in recorded.items() if k in names}
+    return TrainConfig(**kept | {"out": run_dir, "algo": recorded_spec(recorded)})
 
 
 _INT_FIELDS = ("episode", "steps", "total_steps", "laps")
@@ -421,11 +440,11 @@ def load_run(
     ``termination``; the caller closes the env."""
     cfg = read_json(RunDir(run_dir).config)
     check_sensor_convention(cfg, run_dir)
-    algo = algorithm(cfg["algo"])
-    params = algo.params(**cfg["hyperparameters"])
+    contestant = resolve(recorded_spec(cfg))
+    params = from_record(contestant, cfg["hyperparameters"])
     env = make_env(cfg | {"termination": termination or cfg["termination"]}, scenario, render_mode)
     try:
-        return cfg, algo.load(run_dir, env, params), env
+        return cfg, contestant.load(run_dir, env, params), env
     except BaseException:
         env.close()
         raise

@@ -5,6 +5,8 @@
 # compares with its -v3 twin in learn-none. The bar of the held-out check: each paper
 # agent at 10 laps in at least 4 of 5 seeds on racetrack (highway-env) and sumo-oval
 # (SUMO).
+# Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml, which `lkbench
+# train` uses too); a test checks that this suite overrides none of them.
 description: do the agents reach 10 laps on the dynamic car (-v4)? scheme none, racetrack and sumo-oval, held-out seeds 200-204
 reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
@@ -12,8 +14,5 @@ terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [200, 201, 202, 203, 204]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
-hyperparameters:
-  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3

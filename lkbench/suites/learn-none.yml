@@ -17,6 +17,8 @@
 # (tune-noreplay-v3) and 400,000 steps with the exploration schedule of 0.3 of 200,000
 # (tune-noreplay-budget: 4 of 5 tuning seeds on sumo-oval at 10 laps within 400,000).
 # Every cell trains its whole budget, as the other agents' cells here did.
+# Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml, which `lkbench
+# train` uses too); a test checks that this suite overrides none of them.
 description: do the agents reach 10 laps? scheme none, racetrack and sumo-oval, held-out seeds 200-204
 reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
@@ -24,8 +26,5 @@ terminations: [none]
 scenarios: [racetrack, sumo-oval]
 seeds: [200, 201, 202, 203, 204]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
-hyperparameters:
-  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3

@@ -8,15 +8,14 @@
 # alone many hours). The key and DQN without replay's new budget made every cell new:
 # the cells finished before (seeds 100-102 of out-of-track and out-of-track+stuck)
 # stay in results/ under ids suite.json no longer lists.
+# Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml, which `lkbench
+# train` uses too); a test checks that this suite overrides none of them.
 description: the paper's agents under out-of-track, stuck, out-of-track+stuck on racetrack, held-out seeds 100-104
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
 terminations: [out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
-hyperparameters:
-  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3
 stop_when_learned: true

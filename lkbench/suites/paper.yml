@@ -9,6 +9,8 @@
 # evaluation drives the policy that had just learned, and a cell costs the time it
 # takes to learn (DQN without replay's 400,000 steps would otherwise make its cells
 # alone many hours). As in standard and learn-schemes, whose cells these share.
+# Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml, which `lkbench
+# train` uses too); a test checks that this suite overrides none of them.
 description: the paper's criterion (10 laps), 2 tracks per simulator, 5 held-out seeds
 reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac]
@@ -16,9 +18,6 @@ terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack, paper-track, sumo-oval, paper-track-sumo]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000}
-hyperparameters:
-  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3
 stop_when_learned: true

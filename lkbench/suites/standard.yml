@@ -12,6 +12,8 @@
 # the cells finished before (learn-schemes', seeds 100-102 of out-of-track and
 # out-of-track+stuck)
 # stay in results/ under ids suite.json no longer lists.
+# Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml, which `lkbench
+# train` uses too); a test checks that this suite overrides none of them.
 description: every algorithm x 4 schemes on racetrack, held-out seeds 100-104, learned = 10 laps
 reported: true
 algorithms: [qlearn, dqn, dqn-noreplay, ddac, td3, sac]
@@ -19,9 +21,6 @@ terminations: [none, out-of-track, stuck, out-of-track+stuck]
 scenarios: [racetrack]
 seeds: [100, 101, 102, 103, 104]
 reward: penalised
-steps: {qlearn: 150000, dqn: 80000, dqn-noreplay: 400000, ddac: 80000, td3: 80000, sac: 80000}
-hyperparameters:
-  dqn-noreplay: {exploration_fraction: 0.15}
 learned_laps: 10
 eval_episodes: 3
 stop_when_learned: true

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lkbench.agents.base import load_hyperparameters, parse_overrides
-from lkbench.agents.catalog import ALGORITHMS
-from lkbench.agents.params import DDACParams, QLearningParams
+from lkbench.agents.base import parse_overrides
+from lkbench.agents.builtin import BUILTINS
+from lkbench.agents.params import QLearningParams
 from lkbench.agents.tiles import ActionTiles, TileCoder
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.run.train import TrainConfig, make_env, train
@@ -40,12 +40,13 @@ def test_tile_coder_generalises_locally():
 
 
 def test_hyperparameters_resolve_and_reject_unknown_keys():
-    params = load_hyperparameters("ddac", "racetrack", {"learning_rate": 3e-4}, DDACParams)
+    ddac = BUILTINS["ddac"]
+    params = ddac.hyperparameters("racetrack", {"learning_rate": 3e-4})
     assert params.learning_rate == 3e-4 and params.net_arch == [64, 64]
     with pytest.raises(ValueError, match=r"unknown hyperparameter.*lerning_rate"):
-        load_hyperparameters("ddac", "racetrack", {"lerning_rate": 1.0}, DDACParams)
-    for name, algo in ALGORITHMS.items():
-        assert load_hyperparameters(name, "racetrack", {}, algo.params).total_steps > 0
+        ddac.hyperparameters("racetrack", {"lerning_rate": 1.0})
+    for algo in BUILTINS.values():
+        assert algo.hyperparameters("racetrack", {}).total_steps > 0
 
 
 def test_overrides_are_typed():
@@ -72,7 +73,7 @@ def test_overrides_are_typed():
 )
 def test_hyperparameters_are_type_and_range_checked(override, message):
     with pytest.raises(ValueError) as info:
-        load_hyperparameters("ddac", "racetrack", override, DDACParams)
+        BUILTINS["ddac"].hyperparameters("racetrack", override)
     assert message in str(info.value)
 
 
@@ -80,11 +81,9 @@ def test_numbers_written_as_text_are_read_as_numbers():
     # YAML 1.1 reads 1e-3 (no dot) as text: --hp learning_rate=1e-3 must still work.
     (value,) = parse_overrides(["learning_rate=1e-3"]).values()
     assert value == "1e-3"
-    params = load_hyperparameters("ddac", "racetrack", {"learning_rate": value}, DDACParams)
+    params = BUILTINS["ddac"].hyperparameters("racetrack", {"learning_rate": value})
     assert params.learning_rate == 0.001 and isinstance(params.learning_rate, float)
-    assert (
-        load_hyperparameters("ddac", "racetrack", {"batch_size": 32.0}, DDACParams).batch_size == 32
-    )
+    assert BUILTINS["ddac"].hyperparameters("racetrack", {"batch_size": 32.0}).batch_size == 32
 
 
 @pytest.mark.slow
@@ -98,16 +97,16 @@ def test_same_seed_same_episodes(tmp_path, algo):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", sorted(ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(BUILTINS))
 def test_a_reloaded_agent_acts_as_the_trained_one(tmp_path, algo):
     """The saved agent, reloaded the way ``lkbench eval`` does (hyperparameters back from
     config.json, keys sorted), picks the trained agent's action on every observation of
     a rollout: a loader that dropped the weights or coded states differently fails."""
     cfg = tiny_config(algo, tmp_path / "unused")
     env = make_env(cfg)
-    spec = ALGORITHMS[algo]
-    params = load_hyperparameters(algo, env.scenario.name, TINY_HYPERPARAMETERS[algo], spec.params)
-    trained = spec.make(env, params, 3, None)
+    spec = BUILTINS[algo]
+    params = spec.hyperparameters(env.scenario.name, TINY_HYPERPARAMETERS[algo])
+    trained = spec.build(env, params, 3, None)
     trained.learn(3000, lambda step: True)
     trained.save(tmp_path)
     write_json(tmp_path / "hp.json", dataclasses.asdict(params))

@@ -68,7 +68,7 @@ def test_suite_errors_name_the_file_and_line(tmp_path):
     with pytest.raises(SuiteError) as info:
         load_suite(del_typo)
     got = [str(p) for p in info.value.problems]
-    assert f"{del_typo}:1: unknown algorithm 'ppo'; choose from " in got[0]
+    assert f"{del_typo}:1: unknown algorithm 'ppo'; choose one of " in got[0]
     assert any(g.startswith(f"{del_typo}:3: scenario 'nowhere.xml'") for g in got)
     assert f"{del_typo}:4: seeds must be non-negative integers, got -2" in got
     assert f"{del_typo}:5: steps.qlearn must be a positive integer, got 'many'" in got

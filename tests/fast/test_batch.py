@@ -125,13 +125,12 @@ def test_stored_transitions_keep_their_own_states(algo):
     """The env's observation buffer is overwritten every step: a learner that kept a
     view of it would store every transition with the next state twice (and learn
     nothing); each stored state must be the one observed."""
-    from lkbench.agents.base import load_hyperparameters
-    from lkbench.agents.catalog import algorithm
+    from lkbench.agents.builtin import BUILTINS
     from lkbench.fast.learners import batch_learner
     from lkbench.task.features import feature_set
 
     names = feature_set("lane").names
-    params = load_hyperparameters(algo, "racetrack", {}, algorithm(algo).params)
+    params = BUILTINS[algo].hyperparameters("racetrack", {})
     learner = batch_learner(algo, names, params, [0, 1])
     buffer = np.zeros((2, len(names)), dtype=np.float32)  # one buffer, as FastVecEnv's
     learner.begin(buffer)

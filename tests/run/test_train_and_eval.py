@@ -14,7 +14,7 @@ from types import SimpleNamespace
 import pytest
 
 from lkbench.agents.base import TrainingDiverged
-from lkbench.agents.catalog import ALGORITHMS
+from lkbench.agents.builtin import BUILTINS
 from lkbench.agents.params import QLearningParams
 from lkbench.agents.scripted import make_policy
 from lkbench.core.errors import InputError
@@ -103,7 +103,7 @@ def test_evaluate_refuses_an_agent_on_another_feature_set(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", sorted(ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(BUILTINS))
 def test_cli_train_then_eval(tmp_path, algo):
     run = tmp_path / "run"
     hp = [
