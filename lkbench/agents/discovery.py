@@ -70,7 +70,7 @@ class _Deferred:
     dist: Any
 
     def resolve(self) -> Contestant:
-        contestant = _from_factory(_import(self.value, self.value), self.value)
+        contestant = _from_factory(import_spec(self.value)[0], self.value)
         if contestant.name != self.name:
             raise InputError(
                 f"entry point {self.name} ({self.value}) builds a contestant named "
@@ -91,37 +91,45 @@ def resolve(spec: str) -> Contestant:
             f"unknown algorithm {spec!r}; choose one of {', '.join(known)}, or name your "
             "own as package.module:factory or path/to/file.py:factory (lkbench algos)"
         )
-    target, _, attribute = spec.rpartition(":")
-    if target.endswith(".py"):
-        path = Path(target).expanduser().resolve()
-        if not path.is_file():
-            raise InputError(f"{target}: no such file (from --algo {spec})")
-        source = f"{path}:{attribute}"
-        contestant = _from_factory(_import_file(path, attribute, spec), spec)
-        origin = f"file {path}"
-        sha: str | None = hashlib.sha256(path.read_bytes()).hexdigest()
-    else:
-        contestant = _from_factory(_import(spec, spec), spec)
-        if known.get(contestant.name) is contestant:
-            return contestant  # lkbench.agents.builtin:dqn is dqn itself
-        source, origin = spec, f"module {target}"
-        module_file = getattr(sys.modules.get(target), "__file__", None)
-        sha = hashlib.sha256(Path(module_file).read_bytes()).hexdigest() if module_file else None
+    found, file = import_spec(spec)
+    contestant = _from_factory(found, spec)
+    if known.get(contestant.name) is contestant:
+        return contestant  # lkbench.agents.builtin:dqn is dqn itself
     if contestant.name in known:
         raise InputError(
             f"--algo {spec}: its contestant is named {contestant.name!r}, which "
             f"{known[contestant.name].origin} already is; give it another name"
         )
-    return dataclasses.replace(contestant, origin=origin, source=source, source_sha256=sha)
+    target, _, attribute = spec.rpartition(":")
+    by_path = target.endswith(".py")
+    return dataclasses.replace(
+        contestant,
+        origin=f"file {file}" if by_path else f"module {target}",
+        source=f"{file}:{attribute}" if by_path else spec,
+        source_sha256=file_sha256(file),
+    )
 
 
-def _import(value: str, spec: str) -> Any:
-    module_name, _, attribute = value.partition(":")
+def import_spec(spec: str) -> tuple[Any, Path | None]:
+    """What ``package.module:name`` or ``path/to/file.py:name`` names, and the file
+    that defines it (absolute; None for a module without one)."""
+    target, _, attribute = spec.rpartition(":")
+    if target.endswith(".py"):
+        path = Path(target).expanduser().resolve()
+        if not path.is_file():
+            raise InputError(f"{target}: no such file (from {spec})")
+        return _import_file(path, attribute, spec), path
     try:
-        module = importlib.import_module(module_name)
+        module = importlib.import_module(target)
     except ImportError as err:
-        raise InputError(f"--algo {spec}: cannot import {module_name} ({err})") from None
-    return _attribute(module, attribute, spec)
+        raise InputError(f"{spec}: cannot import {target} ({err})") from None
+    file = getattr(module, "__file__", None)
+    return _attribute(module, attribute, spec), Path(file) if file else None
+
+
+def file_sha256(path: Path | None) -> str | None:
+    """The SHA-256 of a file (what a record says of external code), None without one."""
+    return hashlib.sha256(path.read_bytes()).hexdigest() if path and path.is_file() else None
 
 
 def _import_file(path: Path, attribute: str, spec: str) -> Any:
@@ -143,7 +151,7 @@ def _import_file(path: Path, attribute: str, spec: str) -> Any:
 
 def _attribute(module: Any, attribute: str, spec: str) -> Any:
     if not attribute or not hasattr(module, attribute):
-        raise InputError(f"--algo {spec}: {module.__name__} has no {attribute or 'factory'!r}")
+        raise InputError(f"{spec}: {module.__name__} has no {attribute or 'factory'!r}")
     return getattr(module, attribute)
 
 
@@ -152,7 +160,7 @@ def _from_factory(obj: Any, spec: str) -> Contestant:
     made = obj if isinstance(obj, Contestant) else obj() if callable(obj) else obj
     if not isinstance(made, Contestant):
         raise InputError(
-            f"--algo {spec}: expected a lkbench.agents.contestant.Contestant (or a function "
+            f"{spec}: expected a lkbench.agents.contestant.Contestant (or a function "
             f"returning one), got {type(made).__name__}"
         )
     return made

@@ -312,6 +312,12 @@ def is_reference(cell: dict[str, Any]) -> bool:
     return cell.get("kind") == "reference"
 
 
+def is_evaluation_only(cell: dict[str, Any]) -> bool:
+    """Whether a record holds an evaluation and no training: a reference driver's, or
+    a submitted policy's (:mod:`lkbench.bench.submissions`)."""
+    return cell.get("kind") in ("reference", "submitted")
+
+
 #: A cell of a suite's results directory: a training cell or a reference cell.
 AnyCell = Cell | ReferenceCell
 

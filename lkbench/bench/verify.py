@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lkbench.bench.cells import RECORD, identity_digest, is_reference
+from lkbench.bench.cells import RECORD, identity_digest, is_evaluation_only
 from lkbench.bench.runner import LOCK
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json
@@ -67,7 +67,7 @@ def verify_results(results: Path) -> Verification:
         except (ValueError, OSError) as err:
             found.problems.append(f"{meta_path}: not a suite.json ({err})")
             continue
-        listed = [*meta.get("cells", []), *meta.get("references", [])]
+        listed = [c for k in ("cells", "references", "submissions") for c in meta.get(k, [])]
         for cell_dir in sorted(p for p in directory.iterdir() if p.is_dir()):
             if cell_dir.name not in listed or not (cell_dir / RECORD).is_file():
                 found.orphans.append(cell_dir)
@@ -87,7 +87,7 @@ def _check_record(cell_dir: Path, found: Verification) -> None:
         return
     missing = [k for k in RECORD_KEYS if k not in record]
     cell = record.get("cell", {})
-    if not is_reference(cell):
+    if not is_evaluation_only(cell):
         missing += [k for k in TRAINING_KEYS if k not in record]
     if missing:
         found.problems.append(f"{path}: incomplete, no {', '.join(missing)}")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 from rich.console import Console
@@ -63,7 +63,7 @@ def print_problems(problems) -> None:
         print(problem, file=sys.stderr)
 
 
-def fail(message: str, code: int = INPUT_ERROR) -> None:
+def fail(message: str, code: int = INPUT_ERROR) -> NoReturn:
     """Print one line on stderr and exit with ``code``."""
     print(message, file=sys.stderr)
     raise typer.Exit(code) from None

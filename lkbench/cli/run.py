@@ -11,6 +11,7 @@ import typer
 
 from lkbench.agents.builtin import BUILTINS
 from lkbench.cli.common import (
+    RUNS_RESULTS,
     NoisyOption,
     ScenarioArg,
     TerminationOption,
@@ -231,7 +232,7 @@ def train(
                 fail(f"error: training diverged: {err}", code=1)
     conv = summary["converged_episode"]
     console.print(
-        f"[bold]{config.algo}[/bold] {summary['scenario']} {config.termination} "
+        f"[bold]{summary['algo']}[/bold] {summary['scenario']} {config.termination} "
         f"seed={config.seed}: {summary['episodes']} episodes, best {summary['best_laps']} "
         f"laps, learned ({summary['learned_laps']} laps) "
         + (
@@ -274,7 +275,9 @@ def _training_reporter(bar: Any, task: Any) -> Any:
 
 
 def evaluate_run(
-    run_dir: Annotated[str, typer.Argument(help="A run directory written by lkbench train.")],
+    run_dir: Annotated[
+        str | None, typer.Argument(help="A run directory written by lkbench train.")
+    ] = None,
     episodes: Annotated[int, typer.Option(min=1, help="Evaluation episodes (fixed seeds).")] = 3,
     scenario: Annotated[
         str | None,
@@ -287,12 +290,39 @@ def evaluate_run(
         str | None,
         typer.Option(help="Directory to write a video of each episode (episode-<k>.mp4)."),
     ] = None,
+    policy: Annotated[
+        str | None,
+        typer.Option(
+            help="Evaluate a policy trained elsewhere instead of a run: file.py:function "
+            "or package.module:function (observation -> action), an SB3 model.zip "
+            "(continuous actions) or a TorchScript .pt; needs --scenario. Its record goes "
+            "to RESULTS/submitted/ and the leaderboard's 'submitted' section."
+        ),
+    ] = None,
+    name: Annotated[
+        str | None, typer.Option(help="The submission's name (default: from --policy).")
+    ] = None,
+    trained_by: Annotated[
+        str | None, typer.Option(help="Who trained the policy (recorded as given).")
+    ] = None,
+    features: Annotated[
+        str | None, typer.Option(help="The policy's feature set (default: the scenario's).")
+    ] = None,
+    results: Annotated[
+        str, typer.Option(help="Results directory of a --policy submission.")
+    ] = RUNS_RESULTS,
 ) -> None:
-    """Evaluate a trained agent with deterministic actions on fixed seeds."""
+    """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
+    deterministic actions on the fixed evaluation seeds."""
 
     from lkbench.agents import one_torch_thread
 
     one_torch_thread()
+    if policy is not None:
+        _submit(policy, scenario, Path(results), name, trained_by, episodes, features)
+        return
+    if run_dir is None:
+        fail("give a run directory, or --policy SPEC --scenario S")
     from lkbench.core.paths import ensure_writable
     from lkbench.run.evaluation import evaluate
     from lkbench.run.rundir import EvalDir, RunDir
@@ -312,13 +342,36 @@ def evaluate_run(
             env, agent, episodes=episodes, out=target.path, video_dir=Path(video) if video else None
         )
     env.close()
+    console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
+
+
+def _submit(
+    policy: str,
+    scenario: str | None,
+    results: Path,
+    name: str | None,
+    trained_by: str | None,
+    episodes: int,
+    features: str | None,
+) -> None:
+    """``eval --policy``: evaluate and record a policy trained elsewhere."""
+    from lkbench.bench.submissions import submit
+
+    if scenario is None:
+        fail("--policy needs --scenario (a bundled name or a scenario file)")
+    with user_errors():
+        directory, record = submit(policy, scenario, results, name, trained_by, episodes, features)
+    result = record["eval"] | {"scenario": record["cell"]["scenario"], "termination": "none"}
+    console.print(f"{record['cell']['name']} {_means(result)} -> {directory}", soft_wrap=True)
+
+
+def _means(result: dict[str, Any]) -> str:
     m = result["mean"]
-    console.print(
-        f"{cfg['algo']} on {result['scenario']} ({result['termination']}), {episodes} episodes: "
-        f"laps {m['laps']:.1f}, lap time {m['last_lap_time_s']:.1f} s, "
-        f"mean |trackPos| {m['mean_abs_track_pos']:.3f}, off track {m['off_track_share']:.1%}, "
-        f"learned {m['learned_share']:.0%} -> {target.result}",
-        soft_wrap=True,
+    return (
+        f"on {result['scenario']} ({result['termination']}), "
+        f"{len(result['per_episode'])} episodes: laps {m['laps']:.1f}, "
+        f"lap time {m['last_lap_time_s']:.1f} s, mean |trackPos| {m['mean_abs_track_pos']:.3f}, "
+        f"off track {m['off_track_share']:.1%}, learned {m['learned_share']:.0%}"
     )
 
 

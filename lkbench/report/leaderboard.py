@@ -178,25 +178,49 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
 
 def reference_rows(suite: SuiteResults) -> list[dict[str, Any]]:
     """The scripted drivers' rows, from the suite's reference cells' records."""
-    rows = []
-    for record in suite.references:
+    return [
+        evaluation_row(record, f"{record['cell']['driver']} (scripted)")
+        for record in suite.references
+    ]
+
+
+def submitted_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The submitted policies' rows (:mod:`lkbench.bench.submissions`)."""
+    return [evaluation_row(record, f"{record['cell']['name']} (submitted)") for record in records]
+
+
+def submitted_provenance(records: list[dict[str, Any]]) -> dict[str, list[str]]:
+    """Where the submissions' records were made, and what each policy is."""
+    provenance: dict[str, set[str]] = defaultdict(set)
+    for record in records:
+        _add_provenance(provenance, record)
         cell = record["cell"]
-        scenario = scenario_io.load(cell["scenario"])
-        evaluation = evaluation_of(record)
-        row: dict[str, Any] = dict.fromkeys(COLUMNS)
-        row.update(
-            scenario=scenario.name,
-            backend=scenario.backend,
-            algorithm=f"{cell['driver']} (scripted)",
-            termination=cell["termination"],
-            reward="-",
-            overrides="-",
-            protocol=cell.get("protocol", 1),
+        who = f", trained by {cell['trained_by']}" if cell.get("trained_by") else ""
+        sha = str(cell["policy_sha256"])[:12]
+        provenance[f"policy {cell['name']}"].add(
+            f"{cell['policy_kind']} {cell['policy']} (sha256 {sha}){who}"
         )
-        for metric in EVAL_METRICS:
-            row[f"eval_{metric}"] = evaluation[metric]
-        rows.append(row)
-    return rows
+    return {k: sorted(v) for k, v in provenance.items()}
+
+
+def evaluation_row(record: dict[str, Any], algorithm: str) -> dict[str, Any]:
+    """A leaderboard row of a record that holds an evaluation and no training."""
+    cell = record["cell"]
+    scenario = scenario_io.load(cell["scenario"])
+    evaluation = evaluation_of(record)
+    row: dict[str, Any] = dict.fromkeys(COLUMNS)
+    row.update(
+        scenario=scenario.name,
+        backend=scenario.backend,
+        algorithm=algorithm,
+        termination=cell["termination"],
+        reward="-",
+        overrides="-",
+        protocol=cell.get("protocol", 1),
+    )
+    for metric in EVAL_METRICS:
+        row[f"eval_{metric}"] = evaluation[metric]
+    return row
 
 
 def _cell(value: Any) -> str:
@@ -258,5 +282,6 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def provenance_lines(suite: SuiteResults) -> list[str]:
-    return [f"- {name}: {', '.join(values)}" for name, values in sorted(suite.provenance.items())]
+def provenance_lines(provenance: dict[str, list[str]]) -> list[str]:
+    """A provenance mapping as Markdown list items, in key order."""
+    return [f"- {name}: {', '.join(values)}" for name, values in sorted(provenance.items())]

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from lkbench.bench.submissions import DESCRIPTION, SUBMITTED, submitted_records
 from lkbench.core.jsonio import write_atomic
 from lkbench.report.claims import (
     ClaimResult,
@@ -35,6 +36,8 @@ from lkbench.report.leaderboard import (
     markdown_table,
     provenance_lines,
     reference_rows,
+    submitted_provenance,
+    submitted_rows,
     to_csv,
 )
 from lkbench.report.webpage import page
@@ -111,7 +114,27 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         *[f"![{f.stem}]({f.name})\n" for f in figures],
         "## Provenance",
         "",
-        *provenance_lines(suite),
+        *provenance_lines(suite.provenance),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def submitted_markdown(rows: list[dict[str, Any]], provenance: dict[str, list[str]]) -> str:
+    """``submitted.md``: the submitted policies' evaluations, and what each one is."""
+    lines = [
+        "# lkbench leaderboard: submitted policies",
+        "",
+        f"{DESCRIPTION[0].upper()}{DESCRIPTION[1:]}: each evaluated as every cell of a "
+        "suite is (scheme none, the fixed evaluation seeds, the scenario's episode cap). "
+        "Who trained a policy is what its submitter said (`--trained-by`); what was "
+        "evaluated is its file's hash.",
+        "",
+        markdown_table(rows),
+        "",
+        "## Provenance",
+        "",
+        *provenance_lines(provenance),
         "",
     ]
     return "\n".join(lines)
@@ -194,6 +217,28 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 else "other",
                 "complete": len(suite.runs) >= suite.cells,
                 "cells": suite.cells,
+            }
+        )
+    submitted = submitted_records(results)
+    if submitted:
+        rows = submitted_rows(submitted)
+        provenance = submitted_provenance(submitted)
+        write_atomic(out / f"{SUBMITTED}.csv", to_csv(rows).encode())
+        write_atomic(out / f"{SUBMITTED}.md", submitted_markdown(rows, provenance).encode())
+        written += [out / f"{SUBMITTED}.csv", out / f"{SUBMITTED}.md"]
+        sections.append(
+            {
+                "name": SUBMITTED,
+                "description": DESCRIPTION,
+                "coverage": f"{len(rows)} submitted evaluations (protocol 2: scheme none, "
+                "the fixed evaluation seeds)",
+                "provenance": provenance,
+                "rows": rows,
+                "claims": [],
+                "figures": [],
+                "kind": SUBMITTED,
+                "complete": True,
+                "cells": len(rows),
             }
         )
     if sections:

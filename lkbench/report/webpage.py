@@ -146,6 +146,7 @@ def headline(sections: list[dict[str, Any]]) -> dict[str, Any] | None:
 #: The order of the page's groups, and their headings.
 GROUPS = (
     ("reported", "Reported suites"),
+    ("submitted", "Submitted policies (trained elsewhere, evaluated by lkbench's protocol)"),
     ("other", "Other suites"),
     ("tuning", "Tuning suites (seeds 0-4: how settings were chosen)"),
 )
@@ -178,7 +179,7 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
 
 def page(sections: list[dict[str, Any]]) -> str:
     """The whole page; each section: name, description, coverage, provenance, rows,
-    claims, figures, kind (reported, other, tuning), complete, cells."""
+    claims, figures, kind (reported, submitted, other, tuning), complete, cells."""
     top = headline(sections)
     parts = [
         "<!DOCTYPE html>",

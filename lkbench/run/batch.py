@@ -80,6 +80,7 @@ def train_batch(
             f"{contestant.name} ({contestant.origin}): the fast path runs the built-in "
             "agents only; run it on the reference path"
         )
+    configs = [dataclasses.replace(c, algo=contestant.name) for c in configs]
     params = contestant.hyperparameters(sc.name, first.hp)
     total = first.steps or params.total_steps
     params = dataclasses.replace(params, total_steps=total)

@@ -246,6 +246,7 @@ def train(
     ``resume`` continues a killed run of the same configuration (:func:`resume_config`)
     from its last checkpoint, keeping the episodes finished before it."""
     contestant = resolve(config.algo)
+    config = dataclasses.replace(config, algo=contestant.name)  # records name it by its name
     if config.tensorboard:
         _require_tensorboard()
     out = Path(config.out)
@@ -337,7 +338,6 @@ def resolved_config(
         dataclasses.asdict(config)
         | contestant.identity()
         | {
-            "algo": contestant.name,
             "out": str(config.out),
             "steps": budget(params),
             "scenario_file": env.scenario.source,
