@@ -6,8 +6,9 @@ A policy spec is one of:
   (the feature vector, float32) -> action (steer, accel, brake);
 - ``model.zip``: a Stable-Baselines3 model with continuous actions (PPO, A2C, SAC, TD3,
   DDPG; the algorithm is read from the file), acting deterministically;
-- ``policy.pt``: a TorchScript module (``torch.jit.save``) mapping a batch of
-  observations to a batch of actions.
+- ``policy.pt``: a TorchScript module (``torch.jit.save``), or ``policy.pt2``: an
+  exported program (``torch.export.save``, which torch now recommends over
+  TorchScript), mapping a batch of observations to a batch of actions.
 
 Actions are clipped to the SCR bounds, as the env clips them. The policy is hashed
 (the file of a zip or TorchScript, the source file of a callable): the record says
@@ -42,7 +43,7 @@ class ExternalPolicy:
     """A policy from outside lkbench behind the evaluation's ``act``."""
 
     kind: str
-    """``callable``, ``sb3`` or ``torchscript``."""
+    """``callable``, ``sb3``, ``torchscript`` or ``torch.export``."""
     spec: str
     sha256: str | None
     act_fn: Callable[[np.ndarray], Any]
@@ -64,8 +65,8 @@ def load_policy(spec: str) -> ExternalPolicy:
     """The policy a spec names (see the module docstring); InputError when it cannot."""
     if spec.endswith(".zip"):
         return _sb3(_existing(spec))
-    if spec.endswith((".pt", ".pth", ".ts")):
-        return _torchscript(_existing(spec))
+    if spec.endswith((".pt", ".pth", ".ts", ".pt2")):
+        return _torch_module(_existing(spec))
     if ":" in spec:
         target, _, attribute = spec.rpartition(":")
         fn, file = import_spec(spec)
@@ -112,17 +113,23 @@ def _sb3(path: Path) -> ExternalPolicy:
     return ExternalPolicy("sb3", str(path), file_sha256(path), act)
 
 
-def _torchscript(path: Path) -> ExternalPolicy:
+def _torch_module(path: Path) -> ExternalPolicy:
     import torch
 
+    exported = path.suffix == ".pt2"
     try:
-        module = torch.jit.load(str(path), map_location="cpu")
+        if exported:
+            module = torch.export.load(str(path)).module()
+        else:
+            module = torch.jit.load(str(path), map_location="cpu")
+            module.eval()
     except Exception as err:
-        raise InputError(f"{path}: not a TorchScript module ({err})") from None
-    module.eval()
+        what = "an exported program (torch.export)" if exported else "a TorchScript module"
+        raise InputError(f"{path}: not {what} ({err})") from None
 
     def act(observation: np.ndarray) -> np.ndarray:
         with torch.no_grad():
             return module(torch.as_tensor(observation, dtype=torch.float32)[None])[0].numpy()
 
-    return ExternalPolicy("torchscript", str(path), file_sha256(path), act)
+    kind = "torch.export" if exported else "torchscript"
+    return ExternalPolicy(kind, str(path), file_sha256(path), act)
