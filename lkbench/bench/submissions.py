@@ -23,6 +23,7 @@ from typing import Any
 from lkbench.bench.cells import PROTOCOL, RECORD, code_identity, identity_digest
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
+from lkbench.core.source import uncommitted_changes
 from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.policies import load_policy
 from lkbench.run.provenance import run_info
@@ -42,8 +43,11 @@ def submit(
     trained_by: str | None = None,
     episodes: int = 3,
     features: str | None = None,
+    allow_dirty: bool = False,
 ) -> tuple[Path, dict[str, Any]]:
-    """Evaluate a policy and record it; the record's directory and the record."""
+    """Evaluate a policy and record it; the record's directory and the record.
+    ``allow_dirty``: lkbench/ may have uncommitted changes, and the record says so
+    (``lkbench results verify`` fails unmarked records of uncommitted code)."""
     from lkbench.task.env import LaneKeepingEnv
 
     policy = load_policy(spec)
@@ -64,6 +68,8 @@ def submit(
         "trained_by": trained_by,
         **policy.identity(),
     }
+    if allow_dirty and uncommitted_changes():
+        cell["allow_dirty"] = True
     identity = (
         cell
         | code_identity()

@@ -141,7 +141,7 @@ def prune(results: Path, orphans: list[Path]) -> list[Path]:
     removed = []
     for orphan in orphans:
         suite_dir = orphan.parent if (orphan.parent / SUITE_FILE).is_file() else orphan
-        if _running(suite_dir):
+        if running(suite_dir):
             continue
         if orphan.resolve().parent not in (results.resolve(), suite_dir.resolve()):
             raise InputError(f"{orphan}: not inside {results}; refusing to delete it")
@@ -150,7 +150,7 @@ def prune(results: Path, orphans: list[Path]) -> list[Path]:
     return removed
 
 
-def _running(suite_dir: Path) -> bool:
+def running(suite_dir: Path) -> bool:
     """Whether a harness holds the suite's lock (its pending cells are running)."""
     import fcntl
 

@@ -235,10 +235,29 @@ def prune(
     console.print(f"deleted {len(removed)} of {len(orphans)} (a running suite's are kept)")
 
 
+def merge(
+    other: Annotated[str, typer.Argument(help="A results directory made elsewhere.")],
+    results: ResultsArgument = "results",
+) -> None:
+    """Bring the cells another machine or cluster finished into RESULTS: every record of
+    OTHER is verified first; a suite both have must be the same definition and code,
+    a cell both finished must have the same results; any conflict merges nothing."""
+    from lkbench.bench.merge import merge as merge_results
+
+    with user_errors():
+        plan = merge_results(Path(other), Path(results))
+    console.print(
+        f"merged {len(plan.copies)} finished cells from {other} into {results} "
+        f"({plan.already} already there with the same results)",
+        soft_wrap=True,
+    )
+
+
 def register(app: typer.Typer) -> None:
     app.command("suites")(list_suites)
     app.command()(bench)
-    results = typer.Typer(help="Results directories: verify records, prune orphans.")
+    results = typer.Typer(help="Results directories: verify records, prune orphans, merge.")
     results.command()(verify)
     results.command()(prune)
+    results.command()(merge)
     app.add_typer(results, name="results")

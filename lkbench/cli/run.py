@@ -311,6 +311,12 @@ def evaluate_run(
     results: Annotated[
         str, typer.Option(help="Results directory of a --policy submission.")
     ] = RUNS_RESULTS,
+    allow_dirty: Annotated[
+        bool,
+        typer.Option(
+            help="A --policy submission from uncommitted lkbench/ code: its record says so."
+        ),
+    ] = False,
 ) -> None:
     """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
     deterministic actions on the fixed evaluation seeds."""
@@ -319,7 +325,7 @@ def evaluate_run(
 
     one_torch_thread()
     if policy is not None:
-        _submit(policy, scenario, Path(results), name, trained_by, episodes, features)
+        _submit(policy, scenario, Path(results), name, trained_by, episodes, features, allow_dirty)
         return
     if run_dir is None:
         fail("give a run directory, or --policy SPEC --scenario S")
@@ -353,6 +359,7 @@ def _submit(
     trained_by: str | None,
     episodes: int,
     features: str | None,
+    allow_dirty: bool,
 ) -> None:
     """``eval --policy``: evaluate and record a policy trained elsewhere."""
     from lkbench.bench.submissions import submit
@@ -360,7 +367,9 @@ def _submit(
     if scenario is None:
         fail("--policy needs --scenario (a bundled name or a scenario file)")
     with user_errors():
-        directory, record = submit(policy, scenario, results, name, trained_by, episodes, features)
+        directory, record = submit(
+            policy, scenario, results, name, trained_by, episodes, features, allow_dirty
+        )
     result = record["eval"] | {"scenario": record["cell"]["scenario"], "termination": "none"}
     console.print(f"{record['cell']['name']} {_means(result)} -> {directory}", soft_wrap=True)
 
