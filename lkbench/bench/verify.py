@@ -15,8 +15,11 @@ and the listed cells with no record (pending: they run again when their suite ru
 
 from __future__ import annotations
 
+import json
 import shutil
 from dataclasses import dataclass, field
+from functools import cache
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -92,9 +95,27 @@ def _check_record(cell_dir: Path, found: Verification) -> None:
     if missing:
         found.problems.append(f"{path}: incomplete, no {', '.join(missing)}")
         return
-    for problem in _identity_problems(cell_dir.name, record):
+    for problem in [*schema_problems(record), *_identity_problems(cell_dir.name, record)]:
         found.problems.append(f"{path}: {problem}")
     _check_provenance(path, record, found)
+
+
+@cache
+def _record_validator() -> Any:
+    """The validator of lkbench/schemas/record.schema.json (read once)."""
+    import jsonschema
+
+    schema = json.loads((resources.files("lkbench.schemas") / "record.schema.json").read_text())
+    return jsonschema.Draft202012Validator(schema)
+
+
+def schema_problems(record: dict[str, Any]) -> list[str]:
+    """Where a record departs from the record schema (docs/record-format.md): one line
+    per problem, naming the JSON path."""
+    return [
+        f"{error.json_path}: {error.message[:200]}"
+        for error in sorted(_record_validator().iter_errors(record), key=lambda e: e.json_path)
+    ]
 
 
 def _identity_problems(cell_id: str, record: dict[str, Any]) -> list[str]:

@@ -7,35 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from lkbench.bench.verify import schema_problems, verify_results
+
 ROOT = Path(__file__).resolve().parents[2]
 RECORDS = sorted(ROOT.glob("results/*/*/record.json")) + sorted(
     ROOT.glob("tests/data/results-smoke/*/*/record.json")
 )
-TOP = {"cell_id", "cell", "eval", "wall_time_s", "run"}
-OPTIONAL_TOP = {"summary", "reused_from", "curve"}
-#: What protocol 2 added to a cell's configuration.
-PROTOCOL_2_CELL = {"curve_points", "curve_episodes", "path", "protocol"}
-CURVE_POINT = {
-    "point", "step", "episodes", "steps", "laps", "distance_m", "return", "mean_abs_track_pos",
-    "off_track_share",
-}  # fmt: skip
-TRAINING_CELL = {
-    "suite", "algo", "scenario", "termination", "seed", "steps", "reward",
-    "max_episode_steps", "learned_laps", "eval_episodes", "hp", "identity", "cell_id",
-}  # fmt: skip
-REFERENCE_CELL = {
-    "kind", "driver", "scenario", "termination", "seed", "steps", "max_episode_steps",
-    "eval_episodes", "suite", "identity", "cell_id",
-}  # fmt: skip
-SUMMARY = {
-    "algo", "scenario", "termination", "seed", "steps", "episodes", "learned_laps",
-    "converged_episode", "converged_step", "best_laps", "wall_time_s", "steps_per_s", "model",
-}  # fmt: skip
-EPISODE = {
-    "laps", "steps", "distance_m", "return", "cause", "last_lap_time_s", "mean_abs_track_pos",
-    "off_track_share", "collisions", "collisions_per_km", "steer_rate_straight",
-    "steer_rate_curve", "learned",
-}  # fmt: skip
+SCHEMA = ROOT / "lkbench" / "schemas" / "record.schema.json"
 
 
 def test_there_are_records_to_check():
@@ -44,23 +22,43 @@ def test_there_are_records_to_check():
 
 @pytest.mark.parametrize("path", RECORDS, ids=lambda p: f"{p.parent.parent.name}/{p.parent.name}")
 def test_a_record_has_the_documented_shape(path: Path):
+    """The schema (shipped in the package, documented in docs/record-format.md), and
+    what a schema cannot say: the id is the directory's, one evaluation row per
+    evaluation episode, a learning curve exactly in protocol 2's training cells."""
     record = json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(c))
-    assert TOP <= set(record) <= TOP | OPTIONAL_TOP
-    assert record["cell_id"] == path.parent.name == record["cell"]["cell_id"]
+    assert schema_problems(record) == []
     cell = record["cell"]
-    protocol_2 = cell.get("protocol", 1) >= 2
-    if cell.get("kind") == "reference":
-        extra = {"path", "protocol"} if protocol_2 else set()
-        assert set(cell) == REFERENCE_CELL | extra and "summary" not in record
-        assert record["cell_id"].startswith("ref-")
-    else:
-        extra = PROTOCOL_2_CELL | {"stop_when_learned"} if protocol_2 else set()
-        assert TRAINING_CELL | (PROTOCOL_2_CELL if protocol_2 else set()) <= set(cell)
-        assert set(cell) <= TRAINING_CELL | {"stop_when_learned", "allow_dirty"} | extra
-        assert SUMMARY <= set(record["summary"]) <= SUMMARY | {"steps_trained"}
-        assert ("curve" in record) == protocol_2
-        assert all(set(point) == CURVE_POINT for point in record.get("curve", []))
-    assert set(record["eval"]) == {"mean", "per_episode"}
+    assert record["cell_id"] == path.parent.name == cell["cell_id"]
     assert len(record["eval"]["per_episode"]) == cell["eval_episodes"]
-    assert all(set(e) == EPISODE for e in record["eval"]["per_episode"])
-    assert {"git_commit", "versions", "machine", "command"} <= set(record["run"])
+    training = cell.get("kind") not in ("reference", "submitted")
+    assert ("summary" in record) == training
+    assert ("curve" in record) == (training and cell.get("protocol", 1) >= 2)
+
+
+def test_the_schema_is_valid_and_catches_what_it_should():
+    import jsonschema
+
+    jsonschema.Draft202012Validator.check_schema(json.loads(SCHEMA.read_text()))
+    record = json.loads(RECORDS[0].read_text())
+    record["cell"]["seed"] = -1
+    record["eval"]["per_episode"][0]["laps"] = "three"
+    record["unknown"] = 1
+    assert schema_problems(record) == [
+        "$: Additional properties are not allowed ('unknown' was unexpected)",
+        "$.cell.seed: -1 is less than the minimum of 0",
+        "$.eval.per_episode[0].laps: 'three' is not of type 'integer'",
+    ]
+
+
+def test_verify_names_a_record_that_breaks_the_schema(tmp_path):
+    import shutil
+
+    suite = RECORDS[0].parent.parent
+    copy = tmp_path / suite.name
+    shutil.copytree(suite, copy)
+    target = copy / RECORDS[0].parent.name / "record.json"
+    record = json.loads(target.read_text())
+    record["eval"]["per_episode"][0]["off_track_share"] = 2.0
+    target.write_text(json.dumps(record))
+    problems = verify_results(tmp_path).problems
+    assert any(str(target) in p and "off_track_share: 2.0 is greater" in p for p in problems)
