@@ -45,6 +45,15 @@ def scr_server(
             "the client's meta 1 and an explicit --max-steps do, as in TORCS."
         ),
     ] = "server",
+    countdown: Annotated[
+        float,
+        typer.Option(
+            min=0.0,
+            max=10.0,
+            help="Seconds of TORCS's start countdown before the race: states with a "
+            "negative curLapTime from -0.98 s on, the car held on the grid (0: none).",
+        ),
+    ] = 1.0,
     client_id: Annotated[
         str | None,
         typer.Option(
@@ -82,6 +91,7 @@ def scr_server(
             seed=seed,
             client_id=client_id,
             episode_ends=episode_ends,
+            countdown_s=countdown,
         )
         server = SCRServer(config)
     where = "{}:{}".format(*server.address)

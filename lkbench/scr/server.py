@@ -17,6 +17,16 @@ arrives, as fast as the client goes. ``realtime`` reproduces SCR's timing instea
 step every policy period of wall time, with the client's last action repeated when
 the next one is late, as the SCR server does.
 
+The start. TORCS's race engine starts its clock 2 s before the race
+(``currentTime = -2.0`` in raceinit.cpp's ReRaceStart) and calls the robots from
+-1.0 s on (``_reLastRobTime = -1.0``, then every RCM_MAX_DT_ROBOTS = 0.02 s in
+raceengine.cpp's ReOneStep): an SCR client's first states carry a negative
+``curLapTime`` (-0.98, -0.96, ...) while its car stands on the grid. The server does
+the same (``countdown_s``, 1 s by default): states from -0.98 s on, a policy period
+apart, with the car held where the episode starts and the client's actions read and
+not applied; then the race. A derivative controller that divides by the time between
+two states (pytocl's) never sees two equal times.
+
 Hostile input. The server binds to 127.0.0.1 unless told otherwise. A malformed,
 truncated, oversized, non-ASCII or out-of-range message costs one log line (an
 out-of-range value is clipped, anything else is ignored and the current state sent
@@ -26,7 +36,9 @@ address while a client is racing is refused with a log line and no answer.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+import math
 import socket
 import time
 from dataclasses import dataclass
@@ -83,6 +95,9 @@ class ServerConfig:
     """Episode k is reset with seed + k: the same client sees the same races."""
     client_id: str | None = None
     """The id a client must identify with; None: any that starts with SCR (TORCS)."""
+    countdown_s: float = 1.0
+    """Seconds of TORCS's start countdown the client sees before the race (see the
+    module docstring); 0: the race starts with the first state."""
     episode_ends: str = "server"
     """``server``: the termination scheme and the step limit end an episode (its last
     state is sent, ``***restart***`` answers the client's next message); ``client``:
@@ -90,6 +105,8 @@ class ServerConfig:
     clients that run their own termination checks)."""
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.countdown_s <= 10.0:
+            raise InputError(f"countdown: 0 to 10 seconds, not {self.countdown_s}")
         if self.episode_ends not in EPISODE_ENDS:
             raise InputError(
                 f"episode ends: {' or '.join(EPISODE_ENDS)}, not {self.episode_ends!r}"
@@ -104,6 +121,20 @@ class EpisodeEnd:
     episode: int
     cause: str
     steps: int
+
+
+#: TORCS calls its robots every 20 ms (RCM_MAX_DT_ROBOTS), from 1 s before the start.
+TORCS_ROBOT_DT_S = 0.02
+
+
+def countdown_times(countdown_s: float, period: float) -> list[float]:
+    """The ``curLapTime`` of the states before the race: TORCS's first robot call at
+    ``-countdown_s + 0.02`` (-0.98 s), then one every policy period while negative."""
+    if countdown_s <= 0.0:
+        return []
+    first = -countdown_s + TORCS_ROBOT_DT_S
+    count = math.ceil((-first) / period - 1e-9)
+    return [round(first + k * period, 6) for k in range(count)]
 
 
 class SCRServer:
@@ -208,12 +239,17 @@ class SCRServer:
     # --- racing ---------------------------------------------------------------------
 
     def _race(self, beams: tuple[float, ...], episode: int) -> EpisodeEnd:
-        """One episode with the identified client."""
+        """One episode with the identified client: the countdown, then the race."""
         env = self._env_for(beams)
         _obs, info = env.reset(seed=self.config.seed + episode)
-        state: SCRState = info["scr"]
-        self._send(format_state(state))
         period = env.scenario.episode.policy_dt
+        held = [
+            dataclasses.replace(info["scr"], curLapTime=t)
+            for t in countdown_times(self.config.countdown_s, period)
+        ]
+        held.append(info["scr"])  # the race's first state
+        state: SCRState = held.pop(0)
+        self._send(format_state(state))
         last_action = Action()
         steps = 0
         heard = time.monotonic()
@@ -222,6 +258,10 @@ class SCRServer:
             now = time.monotonic()
             if self.config.realtime and now >= tick:  # SCR: a late client's action repeats
                 tick += period
+                if held:  # the countdown: the car stands, the clock runs
+                    state = held.pop(0)
+                    self._send(format_state(state))
+                    continue
                 ended, state = self._step(env, last_action)
                 steps += 1
                 if ended:
@@ -250,6 +290,10 @@ class SCRServer:
                 return EpisodeEnd(episode, "meta", steps)
             if self.config.realtime:
                 last_action = action
+                continue
+            if held:  # the countdown: the car stands, the clock runs
+                state = held.pop(0)
+                self._send(format_state(state))
                 continue
             ended, state = self._step(env, action)
             steps += 1

@@ -177,7 +177,11 @@ class Running:
 
 @pytest.fixture
 def serving(request) -> Iterator[Running]:
-    config = {"scenario": "racetrack", "max_steps": 100_000, **getattr(request, "param", {})}
+    # TORCS's countdown only where a test is about the start (the others drive at once)
+    config = {
+        "scenario": "racetrack", "max_steps": 100_000, "countdown_s": 0.0,
+        **getattr(request, "param", {}),
+    }  # fmt: skip
     running = Running(**config)
     yield running
     running.stop()
@@ -217,14 +221,47 @@ def test_a_repeated_identification_does_not_put_lockstep_one_step_behind(serving
     first = _identify(sock)
     sock.send(b"SCR(init)")  # again, as a client that did not see the answer in time
     assert sock.recv(65536) == IDENTIFIED
-    distances = [first.distRaced]
-    for _ in range(5):
+    times = [first.curLapTime]
+    for _ in range(10):  # through the countdown into the race
         sock.send(b"(accel 1)(steer 0)")
-        distances.append(_state(sock.recv(65536)).distRaced)
-    assert all(b > a for a, b in itertools.pairwise(distances))
+        times.append(_state(sock.recv(65536)).curLapTime)
+    assert all(b > a for a, b in itertools.pairwise(times))
     sock.settimeout(0.3)
     with pytest.raises(TimeoutError):  # no state left over: the client is not behind
         sock.recv(65536)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"countdown_s": 1.0}], indirect=True)
+def test_the_first_states_carry_torcs_s_countdown_with_the_car_on_the_grid(serving):
+    """TORCS calls its robots from 1 s before the start (currentTime -0.98, ...): the
+    first states have a negative curLapTime, the car stands whatever the client asks,
+    and a derivative controller (pytocl's: it divides by the time between two states)
+    never sees two equal times."""
+    sock = _raw_client(serving.port)
+    states = [_identify(sock)]
+    for _ in range(8):
+        sock.send(b"(accel 1)(steer 0.5)")
+        states.append(_state(sock.recv(65536)))
+    times = [s.curLapTime for s in states]
+    assert times[:6] == pytest.approx([-0.98, -0.78, -0.58, -0.38, -0.18, 0.0])
+    assert all(s.distRaced == 0.0 and s.speedX == 0.0 for s in states[:6])
+    assert states[7].distRaced > 0.0  # the race has started
+    previous, rates = None, []
+    for state in states:  # pytocl's derivative term
+        if previous is not None:
+            rates.append(
+                (state.trackPos - previous.trackPos) / (state.curLapTime - previous.curLapTime)
+            )
+        previous = state
+    assert len(rates) == 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("serving", [{"countdown_s": 0.0}], indirect=True)
+def test_no_countdown_starts_the_race_with_the_first_state(serving):
+    first = _identify(_raw_client(serving.port))
+    assert first.curLapTime == 0.0
 
 
 @pytest.mark.slow
@@ -387,10 +424,10 @@ def test_the_scr_example_driver_laps_restarts_and_is_shut_down_over_udp(start_se
     assert first.steps == 400 and first.end == "restart"  # meta 1 after 400 steps
     assert first.distance_raced > length  # a lap and more...
     assert first.max_abs_track_pos < 1.0  # ...without leaving the road
-    # --max-steps, last episode: the client saw the 450th step's state too, and its answer
-    # got ***shutdown***
-    assert second.steps == 451 and second.end == "shutdown"
-    assert "episode 0 ended: meta after 400 steps" in err
+    # --max-steps, last episode: the client saw the countdown's 5 states, the 450th
+    # step's state too, and its answer got ***shutdown***
+    assert second.steps == 5 + 451 and second.end == "shutdown"
+    assert "episode 0 ended: meta after 395 steps" in err  # 400 states, 5 of the countdown
     assert "episode 1 ended: time-limit after 450 steps" in err
 
 
@@ -402,7 +439,7 @@ def test_a_sumo_scenario_is_served_too(start_server):
         (episode,) = drive(client, lambda state: driver.act(None, state))
     server.communicate(timeout=30)
     assert server.returncode == 0
-    assert episode.steps == 51 and episode.distance_raced > 0 and episode.end == "shutdown"
+    assert episode.steps == 5 + 51 and episode.distance_raced > 0 and episode.end == "shutdown"
 
 
 @pytest.mark.slow
@@ -448,8 +485,9 @@ def test_a_torcs_era_client_with_its_own_parser_drives_unchanged(start_server):
     episodes = re.findall(
         r"episode (\d): (\d+) steps, (\d+) m, max \|trackPos\| ([\d.]+)", client.stdout
     )
-    # the second episode's 450 steps and the state of its last: 451 answered
-    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "451")], client.stdout
+    # the second episode's countdown (5 states), its 450 steps and the state of its
+    # last: 456 answered
+    assert [(e[0], e[1]) for e in episodes] == [("0", "400"), ("1", "456")], client.stdout
     assert float(episodes[0][2]) > length and float(episodes[0][3]) < 1.0
 
 
@@ -471,12 +509,12 @@ def _race_until_restart(sock: socket.socket, action: bytes, limit: int = 2000) -
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("serving", [{"max_steps": 100}], indirect=True)
+@pytest.mark.parametrize("serving", [{"max_steps": 100, "countdown_s": 1.0}], indirect=True)
 def test_the_client_sees_the_state_of_the_step_limit_then_the_restart(serving):
     states = _race_until_restart(_raw_client(serving.port), b"(accel 0.5)(steer 0)")
-    assert len(states) == 101  # the reset's and every one of the 100 steps'
+    assert len(states) == 5 + 101  # the countdown's, the reset's and the 100 steps'
     # every state a new one (none frozen): the clock advances 0.2 s a step
-    assert all(b.curLapTime > a.curLapTime for a, b in itertools.pairwise(states[1:]))
+    assert all(b.curLapTime > a.curLapTime for a, b in itertools.pairwise(states))
     assert serving.server.ends[0].cause == "time-limit" and serving.server.ends[0].steps == 100
 
 
