@@ -131,7 +131,9 @@ class Cell:
 
     def estimate_seconds(self) -> float:
         episodes = self.eval_episodes + self.curve_points * self.curve_episodes
-        return estimate_cell_seconds(self.algo, self.steps, episodes, self.max_episode_steps)
+        return estimate_cell_seconds(
+            self.algo, self.steps, episodes, self.max_episode_steps, self.path
+        )
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self) | {"cell_id": self.cell_id}

@@ -35,6 +35,9 @@ STEPS_PER_SECOND = {
     "td3": 300.0,
     "sac": 170.0,
 }
+#: Training throughput per seed of the fast path over the reference path's, idle
+#: machine (benchmarks/fast_speed.py --steps 6000 --batch 20, docs/fast-path.md).
+FAST_SPEEDUP = {"qlearn": 8.7, "dqn": 10.0, "dqn-noreplay": 5.7, "ddac": 9.3, "td3": 9.3}
 #: Evaluation steps per second (deterministic actions, no learning) and the fixed
 #: cost of a cell's process (interpreter, torch import, env build).
 EVAL_STEPS_PER_SECOND = 1500.0
@@ -317,7 +320,13 @@ def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
     return None
 
 
-def estimate_cell_seconds(algo: str, steps: int, eval_episodes: int, episode_steps: int) -> float:
-    """A rough wall time of one cell on this kind of machine (for ETAs and --dry-run)."""
+def estimate_cell_seconds(
+    algo: str, steps: int, eval_episodes: int, episode_steps: int, path: str = "reference"
+) -> float:
+    """A rough wall time of one cell on this kind of machine (for ETAs and --dry-run);
+    on the fast path, a cell's share of its batch's time."""
     train = steps / STEPS_PER_SECOND.get(algo, 250.0)
-    return CELL_STARTUP_S + train + eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
+    evaluation = eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
+    if path == "fast":
+        return (CELL_STARTUP_S + train) / FAST_SPEEDUP.get(algo, 1.0) + evaluation
+    return CELL_STARTUP_S + train + evaluation
