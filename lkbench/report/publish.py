@@ -23,6 +23,7 @@ from lkbench.report.claims import (
     markdown_claims,
     withheld_while_partial,
 )
+from lkbench.report.equivalence import equivalence_page
 from lkbench.report.figures import (
     convergence_figure,
     efficiency_figure,
@@ -241,6 +242,10 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "cells": len(rows),
             }
         )
+    equivalence = equivalence_page(results)
+    if equivalence is not None:
+        write_atomic(out / "equivalence.md", equivalence.encode())
+        written.append(out / "equivalence.md")
     if sections:
         write_atomic(out / "index.html", page(sections).encode())
         written.append(out / "index.html")

@@ -114,3 +114,19 @@ def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
     assert not apart.overlap and apart.probability == 1.0
     text = markdown(a, c)
     assert "| oval none penalised | dqn | episodes to converge |" in text and "**no**" in text
+
+
+def test_the_equivalence_page_pairs_each_fast_suite_with_its_reference_twin(tmp_path):
+    import shutil
+
+    from lkbench.report.equivalence import equivalence_page, equivalence_pairs
+
+    root = Path(__file__).resolve().parents[2] / "results"
+    for name in ("tune-path-fast", "tune-path-reference", "quick"):
+        shutil.copytree(root / name, tmp_path / name)
+    shutil.copytree(root / "tune-path-fast", tmp_path / "tune-path-fast-alone")  # no twin
+    assert equivalence_pairs(tmp_path) == [("tune-path-fast", "tune-path-reference")]
+    page = equivalence_page(tmp_path)
+    assert page is not None and "## tune-path-fast against tune-path-reference" in page
+    assert page.count("| racetrack none penalised |") == 6  # 3 agents x 2 measures
+    assert equivalence_page(tmp_path / "quick") is None
