@@ -85,10 +85,26 @@ def scenario_render(
     console.print(f"wrote {path}")
 
 
+def scenario_close(
+    file: Annotated[str, typer.Argument(help="A scenario file with a <segments> track.")],
+    out: Annotated[
+        str | None, typer.Option("-o", "--out", help="Write the closed scenario here.")
+    ] = None,
+) -> None:
+    """Append the straight or arc that closes a nearly closed segment track (in place,
+    or to --out), or say why one segment cannot; the closed file is validated."""
+    from lkbench.scenario.closing import close_file
+
+    with user_errors():
+        target, segment = close_file(Path(file), Path(out) if out else None)
+    console.print(f"{target}: closed by {segment}", soft_wrap=True)
+
+
 def register(app: typer.Typer) -> None:
     app.command("scenarios")(list_scenarios)
     group = typer.Typer(help="Scenario files: validate, summarise, render.", no_args_is_help=True)
     group.command("validate")(scenario_validate)
     group.command("show")(scenario_show)
     group.command("render")(scenario_render)
+    group.command("close")(scenario_close)
     app.add_typer(group, name="scenario")
