@@ -28,6 +28,8 @@ from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.policies import load_policy
 from lkbench.run.provenance import run_info
 from lkbench.scenario import load as load_scenario
+from lkbench.scr.policy import PREFIX as SCR_PREFIX
+from lkbench.scr.policy import SCRClientPolicy
 
 SUBMITTED = "submitted"
 SUITE_FILE = "suite.json"
@@ -50,26 +52,47 @@ def submit(
     (``lkbench results verify`` fails unmarked records of uncommitted code)."""
     from lkbench.task.env import LaneKeepingEnv
 
-    policy = load_policy(spec)
     label = name or _default_name(spec)
     if not label.replace("-", "").replace("_", "").isalnum():
         raise InputError(f"--name {label!r}: letters, digits, - and _ only")
     sc = load_scenario(scenario)
-    env = LaneKeepingEnv(sc, termination=EVAL_TERMINATION, features=features)
-    cell: dict[str, Any] = {
-        "kind": SUBMITTED,
-        "name": label,
-        "scenario": scenario,
-        "termination": EVAL_TERMINATION,
-        "eval_episodes": episodes,
-        "max_episode_steps": env.max_steps,
-        "features": env.features.name,
-        "protocol": PROTOCOL,
-        "trained_by": trained_by,
-        **policy.identity(),
-    }
-    if allow_dirty and uncommitted_changes():
-        cell["allow_dirty"] = True
+    policy = _policy(spec)
+    try:
+        env = LaneKeepingEnv(
+            sc, termination=EVAL_TERMINATION, features=features,
+            beams_deg=getattr(policy, "beams_deg", None),
+        )  # fmt: skip
+        cell: dict[str, Any] = {
+            "kind": SUBMITTED,
+            "name": label,
+            "scenario": scenario,
+            "termination": EVAL_TERMINATION,
+            "eval_episodes": episodes,
+            "max_episode_steps": env.max_steps,
+            "features": env.features.name,
+            "protocol": PROTOCOL,
+            "trained_by": trained_by,
+            **policy.identity(),
+        }
+        if allow_dirty and uncommitted_changes():
+            cell["allow_dirty"] = True
+        return _evaluated(policy, env, sc, cell, results)
+    finally:
+        getattr(policy, "close", lambda: None)()
+
+
+def _policy(spec: str) -> Any:
+    """The policy a spec names: an SCR client process (``scr:COMMAND``), or what
+    :func:`lkbench.run.policies.load_policy` loads."""
+    if spec.startswith(SCR_PREFIX):
+        return SCRClientPolicy(spec[len(SCR_PREFIX) :])
+    return load_policy(spec)
+
+
+def _evaluated(
+    policy: Any, env: Any, sc: Any, cell: dict[str, Any], results: Path
+) -> tuple[Path, dict[str, Any]]:
+    """Evaluate ``policy`` on ``env`` by the protocol; write the record of ``cell``."""
     identity = (
         cell
         | code_identity()
@@ -79,11 +102,11 @@ def submit(
         }
     )
     identity.pop("trained_by")  # a claim of the submitter, not what was evaluated
-    cell_id = f"{label}-{sc.name}-{identity_digest(identity)}"
+    cell_id = f"{cell['name']}-{sc.name}-{identity_digest(identity)}"
     directory = results / SUBMITTED / cell_id
     start = time.perf_counter()
     try:
-        result = evaluate(env, policy, episodes=episodes, out=directory / "eval")
+        result = evaluate(env, policy, episodes=cell["eval_episodes"], out=directory / "eval")
     finally:
         env.close()
     record = {
@@ -99,7 +122,11 @@ def submit(
 
 
 def _default_name(spec: str) -> str:
-    """A submission's name from its spec: the file's stem, or the callable's name."""
+    """A submission's name from its spec: the file's stem, or the callable's name (an
+    SCR client's: its script's stem)."""
+    if spec.startswith(SCR_PREFIX):
+        scripts = [Path(a).stem for a in spec[len(SCR_PREFIX) :].split() if a.endswith(".py")]
+        return scripts[0].replace(".", "-") if scripts else "scr-client"
     target, sep, attribute = spec.rpartition(":")
     if not sep:
         return Path(spec).stem  # model.zip, policy.pt

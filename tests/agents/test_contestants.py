@@ -5,6 +5,8 @@ and recorded by the benchmark's protocol (``lkbench eval --policy``)."""
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -203,3 +205,38 @@ def test_a_policy_with_a_wrong_action_says_so(tmp_path):
                     "--results", str(tmp_path / "r"))  # fmt: skip
     assert result.returncode == 2 and "an action is 3 finite numbers" in result.stderr
     assert not (tmp_path / "r" / "submitted" / "suite.json").exists()
+
+
+CLIENT = ROOT / "docs" / "torcs_era_client.py"
+
+
+@pytest.mark.slow
+def test_a_torcs_era_client_process_is_evaluated_through_the_scr_protocol(tmp_path):
+    """docs/torcs_era_client.py (stdlib only, snakeoil's wire format, its own beam
+    angles) as a submitted policy: lkbench starts it, serves it the evaluation's
+    states, and records what it drove."""
+    spec = f"scr:{sys.executable} {CLIENT} --port {{port}}"
+    done = invoke("eval", "--policy", spec, "--scenario", "racetrack", "--episodes", "1",
+                  "--results", str(tmp_path))  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    (record,) = submitted_records(tmp_path)
+    cell = record["cell"]
+    assert cell["name"] == "torcs_era_client" and cell["policy_kind"] == "scr-client"
+    assert cell["policy_sha256"] == hashlib.sha256(CLIENT.read_bytes()).hexdigest()
+    assert record["eval"]["mean"]["laps"] >= 5  # SimpleDriver's logic laps racetrack
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ("--restart-after 50", "the client ended an evaluation episode itself (meta 1)"),
+        ("--no-such-option", "no identification from the client (it exited with code 2"),
+    ],
+)
+def test_an_scr_client_that_cannot_be_evaluated_says_why(tmp_path, arguments, message):
+    spec = f"scr:{sys.executable} {CLIENT} --port {{port}} {arguments}"
+    done = invoke("eval", "--policy", spec, "--scenario", "racetrack", "--episodes", "1",
+                  "--results", str(tmp_path))  # fmt: skip
+    assert done.returncode == 2 and message in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
