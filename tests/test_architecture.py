@@ -22,7 +22,7 @@ def edges() -> dict[str, set[str]]:
 
 def test_every_package_has_a_layer(edges) -> None:
     code_packages = {p.parent.name for p in layers.PACKAGE.glob("*/__init__.py")}
-    data_only = {"hyperparams", "suites"}  # YAML files, no code
+    data_only = {"hyperparams", "suites", "schemas"}  # YAML and JSON files, no code
     assert code_packages - data_only - {"scenarios"} == set(layers.LAYERS)
 
 
