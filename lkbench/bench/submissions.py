@@ -24,7 +24,7 @@ from lkbench.bench.cells import PROTOCOL, RECORD, code_identity, identity_digest
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.core.source import uncommitted_changes
-from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
+from lkbench.run.evaluation import EVAL_TERMINATION, StepHook, evaluate
 from lkbench.run.policies import load_policy
 from lkbench.run.provenance import run_info
 from lkbench.scenario import load as load_scenario
@@ -46,10 +46,12 @@ def submit(
     episodes: int = 3,
     features: str | None = None,
     allow_dirty: bool = False,
+    on_step: StepHook | None = None,
 ) -> tuple[Path, dict[str, Any]]:
     """Evaluate a policy and record it; the record's directory and the record.
     ``allow_dirty``: lkbench/ may have uncommitted changes, and the record says so
-    (``lkbench results verify`` fails unmarked records of uncommitted code)."""
+    (``lkbench results verify`` fails unmarked records of uncommitted code);
+    ``on_step(step, state)`` after every evaluation step (a progress bar)."""
     from lkbench.task.env import LaneKeepingEnv
 
     label = name or _default_name(spec)
@@ -76,7 +78,7 @@ def submit(
         }
         if allow_dirty and uncommitted_changes():
             cell["allow_dirty"] = True
-        return _evaluated(policy, env, sc, cell, results)
+        return _evaluated(policy, env, sc, cell, results, on_step)
     finally:
         getattr(policy, "close", lambda: None)()
 
@@ -90,7 +92,12 @@ def _policy(spec: str) -> Any:
 
 
 def _evaluated(
-    policy: Any, env: Any, sc: Any, cell: dict[str, Any], results: Path
+    policy: Any,
+    env: Any,
+    sc: Any,
+    cell: dict[str, Any],
+    results: Path,
+    on_step: StepHook | None,
 ) -> tuple[Path, dict[str, Any]]:
     """Evaluate ``policy`` on ``env`` by the protocol; write the record of ``cell``."""
     identity = (
@@ -106,7 +113,9 @@ def _evaluated(
     directory = results / SUBMITTED / cell_id
     start = time.perf_counter()
     try:
-        result = evaluate(env, policy, episodes=cell["eval_episodes"], out=directory / "eval")
+        result = evaluate(
+            env, policy, episodes=cell["eval_episodes"], out=directory / "eval", on_step=on_step
+        )
     finally:
         env.close()
     record = {

@@ -342,11 +342,14 @@ def evaluate_run(
             ensure_writable(Path(video) / "episode-0.mp4")
         cfg, agent, env = load_run(run.path, scenario, "rgb_array" if video else None)
     target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
-    with user_errors():
+    with user_errors(), progress("laps {task.fields[laps]}") as bar:
         ensure_writable(target.result)
+        task = bar.add_task(f"evaluating {run.path}", total=episodes * env.max_steps, laps=0)
         result = evaluate(
-            env, agent, episodes=episodes, out=target.path, video_dir=Path(video) if video else None
-        )
+            env, agent, episodes=episodes, out=target.path,
+            video_dir=Path(video) if video else None,
+            on_step=lambda _, st: bar.update(task, advance=1, laps=st.laps),
+        )  # fmt: skip
     env.close()
     console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
 
@@ -363,13 +366,17 @@ def _submit(
 ) -> None:
     """``eval --policy``: evaluate and record a policy trained elsewhere."""
     from lkbench.bench.submissions import submit
+    from lkbench.scenario import load
 
     if scenario is None:
         fail("--policy needs --scenario (a bundled name or a scenario file)")
-    with user_errors():
+    with user_errors(), progress("laps {task.fields[laps]}") as bar:
+        total = episodes * load(scenario).episode.max_steps
+        task = bar.add_task(f"evaluating {policy}", total=total, laps=0)
         directory, record = submit(
-            policy, scenario, results, name, trained_by, episodes, features, allow_dirty
-        )
+            policy, scenario, results, name, trained_by, episodes, features, allow_dirty,
+            on_step=lambda _, st: bar.update(task, advance=1, laps=st.laps),
+        )  # fmt: skip
     result = record["eval"] | {"scenario": record["cell"]["scenario"], "termination": "none"}
     console.print(f"{record['cell']['name']} {_means(result)} -> {directory}", soft_wrap=True)
 
