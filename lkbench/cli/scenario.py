@@ -100,6 +100,32 @@ def scenario_close(
     console.print(f"{target}: closed by {segment}", soft_wrap=True)
 
 
+def scenario_generate(
+    seed: Annotated[int, typer.Option(min=0, help="The track's seed (same seed, same file).")],
+    difficulty: Annotated[
+        str, typer.Option(help="easy, medium or hard (radius, curve and straight bands).")
+    ] = "medium",
+    out: Annotated[
+        str | None,
+        typer.Option("-o", "--out", help="File to write (default: gen-DIFFICULTY-SEED.xml)."),
+    ] = None,
+    backend: Annotated[str, typer.Option(help="highway or sumo.")] = "highway",
+    opponents: Annotated[int, typer.Option(min=0, help="IDM opponents on the track.")] = 0,
+) -> None:
+    """Write a procedurally generated, closed, validated segment track (docs/scenarios.md):
+    deterministic in --seed and --difficulty, its measured difficulty in its description."""
+    from lkbench.core.paths import check_creatable
+    from lkbench.scenario import save
+    from lkbench.scenario.generate import generate
+
+    with user_errors():
+        scenario = generate(seed, difficulty, backend, opponents)
+        target = Path(out or f"{scenario.name}.xml")
+        check_creatable(target)
+        save(scenario, target)
+    console.print(f"{target}: {scenario.description}", soft_wrap=True)
+
+
 def register(app: typer.Typer) -> None:
     app.command("scenarios")(list_scenarios)
     group = typer.Typer(help="Scenario files: validate, summarise, render.", no_args_is_help=True)
@@ -107,4 +133,5 @@ def register(app: typer.Typer) -> None:
     group.command("show")(scenario_show)
     group.command("render")(scenario_render)
     group.command("close")(scenario_close)
+    group.command("generate")(scenario_generate)
     app.add_typer(group, name="scenario")

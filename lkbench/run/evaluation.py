@@ -11,7 +11,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -195,3 +195,25 @@ def episode_means(rows: list[dict]) -> dict:
     means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
     means["learned_share"] = float(np.mean([r["learned"] for r in rows]))
     return means
+
+
+def scripted_lap_times(
+    scenario: Any, drivers: tuple[str, ...] = ("centerline", "scr-simple")
+) -> dict[str, float | None]:
+    """Each scripted driver's last lap time (s) in one evaluation episode of a scenario
+    (scheme none, the first evaluation seed); None when it did not complete a lap."""
+    from lkbench.agents.scripted import make_policy, scripted_policy
+    from lkbench.task.env import LaneKeepingEnv
+
+    times: dict[str, float | None] = {}
+    for driver in drivers:
+        env = LaneKeepingEnv(
+            scenario, termination=EVAL_TERMINATION, beams_deg=scripted_policy(driver).beams_deg
+        )
+        try:
+            policy = make_policy(driver, env.track, env.scenario.vehicle, 0)
+            summary = run_episode(env, policy, EVAL_SEED_BASE).summary
+        finally:
+            env.close()
+        times[driver] = round(summary["last_lap_time_s"], 2) if summary["laps"] >= 2 else None
+    return times
