@@ -111,15 +111,22 @@ def scenario_generate(
     ] = None,
     backend: Annotated[str, typer.Option(help="highway or sumo.")] = "highway",
     opponents: Annotated[int, typer.Option(min=0, help="IDM opponents on the track.")] = 0,
+    lap_times: Annotated[
+        bool,
+        typer.Option(help="Drive the scripted drivers on it and write their lap times."),
+    ] = True,
 ) -> None:
     """Write a procedurally generated, closed, validated segment track (docs/scenarios.md):
     deterministic in --seed and --difficulty, its measured difficulty in its description."""
     from lkbench.core.paths import check_creatable
+    from lkbench.run.evaluation import with_lap_times
     from lkbench.scenario import save
     from lkbench.scenario.generate import generate
 
     with user_errors():
         scenario = generate(seed, difficulty, backend, opponents)
+        if lap_times:
+            scenario = with_lap_times(scenario)
         target = Path(out or f"{scenario.name}.xml")
         check_creatable(target)
         save(scenario, target)

@@ -217,3 +217,16 @@ def scripted_lap_times(
             env.close()
         times[driver] = round(summary["last_lap_time_s"], 2) if summary["laps"] >= 2 else None
     return times
+
+
+def with_lap_times(scenario: Any) -> Any:
+    """The scenario with its scripted drivers' lap times added to its description
+    (what ``lkbench scenario generate`` writes as a generated track's metadata)."""
+    import dataclasses
+
+    times = scripted_lap_times(scenario)
+    said = ", ".join(
+        f"{driver} {'no lap' if t is None else f'{t:.1f} s'}" for driver, t in times.items()
+    )
+    text = f"{scenario.description} Lap times (scheme none, {scenario.backend}): {said}."
+    return dataclasses.replace(scenario, description=text.strip())

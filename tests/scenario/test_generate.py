@@ -86,6 +86,8 @@ def test_the_cli_writes_a_valid_file_and_refuses_a_bad_difficulty(tmp_path):
     done = invoke("scenario", "generate", "--seed", "5", "--difficulty", "easy", "-o", str(out))
     assert done.returncode == 0, done.stderr
     assert "tightest radius" in done.stdout
-    assert load(out).name == "gen-easy-5"
+    scenario = load(out)
+    assert scenario.name == "gen-easy-5"
+    assert "Lap times (scheme none, highway): centerline " in scenario.description
     bad = invoke("scenario", "generate", "--seed", "5", "--difficulty", "brutal")
     assert bad.returncode == 2 and "choose one of easy, medium, hard" in bad.stderr
