@@ -20,6 +20,7 @@ from lkbench.core.errors import InputError
 from lkbench.core.jsonio import write_json
 from lkbench.run.rundir import EvalDir
 from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.lane_metrics import LANE_METRICS, lane_keeping_metrics
 from lkbench.task.metrics import EpisodeMetrics
 from lkbench.task.render import write_video
 from lkbench.task.sensors import SCRState
@@ -61,6 +62,24 @@ class EpisodeRecord:
 StepHook = Callable[[int, SCRState], None]
 
 
+class LaneRecorder:
+    """The per-step values the lane-keeping metrics need (:mod:`lkbench.task.lane_metrics`)."""
+
+    def __init__(self, track: Any) -> None:
+        self.track = track
+        self.rows: list[tuple[float, float, float, float, float]] = []
+
+    def add(self, state: SCRState) -> None:
+        half = 0.5 * float(self.track.widths[self.track.index_at(state.distFromStart)])
+        self.rows.append((state.trackPos, half, state.speedX, state.speedY, state.yaw))
+
+    def metrics(self, dt: float) -> dict[str, float | None]:
+        if not self.rows:
+            return dict.fromkeys(LANE_METRICS)
+        track_pos, half, speed_x, speed_y, yaw = np.array(self.rows).T
+        return lane_keeping_metrics(track_pos, half, speed_x, speed_y, yaw, dt)
+
+
 def run_episode(
     env: LaneKeepingEnv | FastEnv,
     policy: Policy,
@@ -80,6 +99,7 @@ def run_episode(
     if frames is not None:
         frames.append(_frame(env))
     metrics = EpisodeMetrics(env.scenario.episode.policy_dt)
+    lane = LaneRecorder(env.track)
     limit = max_steps or env.max_steps
     worst = 0.0
     rec = EpisodeRecord({}, 0.0)
@@ -90,6 +110,7 @@ def run_episode(
         obs, reward, terminated, truncated, info = env.step(action)
         state = info["scr"]
         metrics.update(state, float(action[0]), reward, info["termination"])
+        lane.add(state)
         worst = max(worst, abs(state.trackPos))
         if record:
             rec.observations.append(obs)
@@ -113,7 +134,7 @@ def run_episode(
             frames.append(_frame(env))
         if terminated or truncated:
             break
-    rec.summary = metrics.summary()
+    rec.summary = metrics.summary() | lane.metrics(env.scenario.episode.policy_dt)
     rec.max_abs_track_pos = worst
     return rec
 
@@ -190,9 +211,21 @@ def _check_observations(env: LaneKeepingEnv | FastEnv, policy: Policy) -> None:
 
 
 def episode_means(rows: list[dict]) -> dict:
-    """The means over episodes of every number of their rows, and the learned share."""
-    keys = [k for k, v in rows[0].items() if isinstance(v, int | float) and not isinstance(v, bool)]
-    means = {k: float(np.mean([r[k] for r in rows])) for k in keys}
+    """The means over episodes of every number of their rows (a metric an episode
+    could not measure, None, is left out of its mean; None when no episode measured
+    it), and the learned share."""
+
+    def number(v: Any) -> bool:
+        return isinstance(v, int | float) and not isinstance(v, bool)
+
+    keys = [k for k in rows[0] if all(number(r[k]) or r[k] is None for r in rows)]
+    keys = [k for k in keys if any(number(r[k]) for r in rows)] + [
+        k for k in keys if all(r[k] is None for r in rows)
+    ]
+    means: dict[str, float | None] = {}
+    for k in keys:
+        values = [r[k] for r in rows if r[k] is not None]
+        means[k] = float(np.mean(values)) if values else None
     means["learned_share"] = float(np.mean([r["learned"] for r in rows]))
     return means
 
