@@ -47,6 +47,11 @@ TRAJECTORY_FIELDS = (
     "speedX",
     "on_curve",
 )
+#: Decimals each trajectory field is written with: 1 cm of position, 0.001 of trackPos
+#: and of the controls, 0.1 km/h (the figures' resolution, far finer than a pixel).
+TRAJECTORY_DECIMALS = {
+    "x": 2, "y": 2, "s": 2, "trackPos": 3, "steer": 3, "accel": 3, "brake": 3, "speedX": 1,
+}  # fmt: skip
 
 
 @dataclass
@@ -187,7 +192,7 @@ def evaluate(
         files = EvalDir(Path(out))
         files.path.mkdir(parents=True, exist_ok=True)
         write_json(files.result, result)
-        files.write_trajectory(TRAJECTORY_FIELDS, records[0].trajectory)
+        files.write_trajectory(TRAJECTORY_FIELDS, records[0].trajectory, TRAJECTORY_DECIMALS)
     return result
 
 

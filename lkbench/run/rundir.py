@@ -19,8 +19,6 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from lkbench.core.errors import InputError
 
 #: A bench cell's directory holds its training run and its evaluation under these.
@@ -47,14 +45,24 @@ class EvalDir:
         old = self.path / "trajectory.csv"
         return old if old.is_file() and not compressed.is_file() else compressed
 
-    def write_trajectory(self, fields: tuple[str, ...], rows: list[tuple]) -> Path:
-        """Write the rows as float32 values (integers as they are), compressed."""
+    def write_trajectory(
+        self, fields: tuple[str, ...], rows: list[tuple], decimals: dict[str, int]
+    ) -> Path:
+        """Write the rows compressed, each number with its field's decimals (integers
+        as they are): a figure's resolution, not the float's, so a 3,000-step episode
+        takes about 50 KB instead of 140 KB as float32 text."""
         path = self.path / TRAJECTORY
         text = io.StringIO()
         writer = csv.writer(text)
         writer.writerow(fields)
+        places = [decimals.get(f) for f in fields]
         for row in rows:
-            writer.writerow([v if isinstance(v, int) else repr(float(np.float32(v))) for v in row])
+            writer.writerow(
+                [
+                    v if isinstance(v, int) or d is None else f"{v:.{d}f}"
+                    for v, d in zip(row, places, strict=True)
+                ]
+            )
         with path.open("wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) as out:
             out.write(text.getvalue().encode())
         return path

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 import pytest
 
 from lkbench.run.curve import curve_steps, read_curve
@@ -56,20 +55,20 @@ def test_curve_points_are_evaluated_under_scheme_none(tmp_path):
 
 
 def test_trajectories_are_compact_deterministic_and_readable(tmp_path):
-    """float32 values, gzip without a timestamp: the same rows give the same bytes; a
-    record of before 0.3.0 (trajectory.csv) still reads."""
+    """Each field to its decimals, gzip without a timestamp: the same rows give the
+    same bytes; a record of before 0.3.0 (trajectory.csv) still reads."""
+    from lkbench.run.evaluation import TRAJECTORY_DECIMALS, TRAJECTORY_FIELDS
     from lkbench.run.rundir import EvalDir, read_rows
 
     rows = [(1, 0.1, 2.0000000001, 3.5, -0.25, 0.0, 1.0, 0.0, 54.321, 1)]
-    fields = ("step", "x", "y", "s", "trackPos", "steer", "accel", "brake", "speedX", "on_curve")
     first, second = EvalDir(tmp_path / "a"), EvalDir(tmp_path / "b")
     for files in (first, second):
         files.path.mkdir()
-        files.write_trajectory(fields, rows)
+        files.write_trajectory(TRAJECTORY_FIELDS, rows, TRAJECTORY_DECIMALS)
     assert first.trajectory.read_bytes() == second.trajectory.read_bytes()
     (row,) = read_rows(first.trajectory)
-    assert row["step"] == "1" and float(row["y"]) == 2.0  # float32: 2.0000000001 is 2
-    assert float(row["x"]) == float(np.float32(0.1))
+    assert row["step"] == "1" and row["y"] == "2.00" and row["x"] == "0.10"
+    assert row["trackPos"] == "-0.250" and row["speedX"] == "54.3" and row["on_curve"] == "1"
     old = EvalDir(tmp_path / "old")
     old.path.mkdir()
     (old.path / "trajectory.csv").write_text("step,x\n1,0.5\n")
