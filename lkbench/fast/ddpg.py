@@ -24,14 +24,14 @@ import numpy as np
 import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
-from lkbench.fast.nets import BatchMLP, denormals_flushed
+from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
 LOW = ACTION_LOW.astype(np.float64)
 HIGH = ACTION_HIGH.astype(np.float64)
 
 
-def _copied(obs: np.ndarray) -> torch.Tensor:
+def copied(obs: np.ndarray) -> torch.Tensor:
     """Observations as a tensor of their own: the env's buffer is overwritten by the
     next step (``torch.as_tensor`` would share it, and every stored transition would
     then hold the next state twice)."""
@@ -89,7 +89,7 @@ class BatchTD3:
         self._step = 0
 
     def begin(self, obs: np.ndarray) -> None:
-        self._current = _copied(obs)
+        self._current = copied(obs)
 
     def _ou(self) -> np.ndarray:
         """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
@@ -112,7 +112,7 @@ class BatchTD3:
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
-        next_input = _copied(obs)
+        next_input = copied(obs)
         pos = self._pos
         self._obs[:, pos] = self._current
         self._next[:, pos] = next_input
@@ -169,7 +169,7 @@ class BatchTD3:
                 raise FloatingPointError(f"a {self.algo} loss is not finite")
 
     def restart(self, b: int, obs: np.ndarray) -> None:
-        self._current[b] = _copied(obs)
+        self._current[b] = copied(obs)
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DDPG/TD3 on ``env`` (saved as model.zip, loaded and
@@ -185,17 +185,16 @@ class BatchTD3:
             policy_kwargs={"net_arch": list(self.params.net_arch)},
         )  # fmt: skip
         policy = model.policy
-        pairs: list[tuple[Any, BatchMLP]] = [
-            (policy.actor.mu, self.actor),
-            (policy.actor_target.mu, self.actor_target),
-        ]
-        for k, (critic, target) in enumerate(zip(self.critics, self.critic_targets, strict=True)):
-            pairs += [(policy.critic.q_networks[k], critic)]
-            pairs += [(policy.critic_target.q_networks[k], target)]
-        with torch.no_grad():
-            for module, batch in pairs:
-                linears = [m for m in module if isinstance(m, torch.nn.Linear)]
-                for linear, w, bias in zip(linears, batch.weights, batch.biases, strict=True):
-                    linear.weight.copy_(w[b].T)
-                    linear.bias.copy_(bias[b])
+        copy_into(policy.actor.mu, self.actor, b)
+        copy_into(policy.actor_target.mu, self.actor_target, b)
+        copy_critics(policy, self.critics, self.critic_targets, b)
         return SB3Agent(model, env, None)
+
+
+def copy_critics(
+    policy: Any, critics: Sequence[BatchMLP], targets: Sequence[BatchMLP], b: int
+) -> None:
+    """Agent b's critics and their targets into an SB3 TD3-family or SAC policy."""
+    for k, (critic, target) in enumerate(zip(critics, targets, strict=True)):
+        copy_into(policy.critic.q_networks[k], critic, b)
+        copy_into(policy.critic_target.q_networks[k], target, b)

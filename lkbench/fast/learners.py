@@ -45,6 +45,7 @@ BATCH_LEARNERS = {
     "dqn-noreplay": "lkbench.fast.dqn:BatchDQN",
     "ddac": "lkbench.fast.ddpg:BatchTD3",
     "td3": "lkbench.fast.ddpg:BatchTD3",
+    "sac": "lkbench.fast.sac:BatchSAC",
 }
 
 

@@ -98,3 +98,15 @@ def denormals_flushed() -> Iterator[None]:
         yield
     finally:
         torch.set_flush_denormal(False)
+
+
+def copy_into(module: torch.nn.Module, batch: BatchMLP, b: int, layers: int | None = None) -> None:
+    """Agent b's weights into an SB3 network of the same shape (its ``Linear`` layers
+    in order; ``layers``: only the first so many of the batch's): how a batched agent
+    becomes a model the reference path loads."""
+    linears = [m for m in module.modules() if isinstance(m, torch.nn.Linear)]
+    weights, biases = list(batch.weights)[:layers], list(batch.biases)[:layers]
+    with torch.no_grad():
+        for linear, w, bias in zip(linears, weights, biases, strict=True):
+            linear.weight.copy_(w[b].T)
+            linear.bias.copy_(bias[b])

@@ -88,7 +88,7 @@ def _close(a: list[dict[str, str]], b: list[dict[str, str]], rel: float) -> bool
     return True
 
 
-@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay", "ddac", "td3"])
+@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay", "ddac", "td3", "sac"])
 def test_a_batched_agent_learns_alone_what_it_learns_in_a_batch(tmp_path, algo):
     """Agents of a batch share no number: seed 1 in a batch of three runs the episodes
     it runs alone (the discrete agents exactly; the continuous ones over their first
@@ -154,3 +154,31 @@ def test_training_leaves_the_process_with_ieee_subnormals(tmp_path, algo):
     smallest_normal = np.finfo(np.float64).tiny
     assert np.float64(smallest_normal) / 2 > 0
     assert torch.tensor([1e-40]).mul(1.0).item() > 0
+
+
+def test_a_batched_sac_agent_exports_the_policy_it_learned(tmp_path):
+    """The SB3 SAC model a batched agent becomes acts as the batch's actor: tanh of its
+    mean, for every observation of an episode."""
+    from lkbench.agents.builtin import BUILTINS
+    from lkbench.fast.env import FastEnv
+    from lkbench.fast.learners import batch_learner
+    from lkbench.task.features import feature_set
+
+    names = feature_set("lane").names
+    params = BUILTINS["sac"].hyperparameters("racetrack", {"learning_starts": 20})
+    learner = batch_learner("sac", names, params, [3, 4])
+    env = FastEnv("racetrack", max_steps=80)
+    obs, _ = env.reset(seed=0)
+    learner.begin(np.stack([obs, obs]))
+    for step in range(1, 60):
+        learner.act(step, 60)
+        learner.learn(np.stack([obs, obs]), np.ones(2), np.zeros(2, bool), np.zeros(2, bool))
+    agent = learner.agent(1, env)
+    with torch.no_grad():
+        mu = learner.actor(torch.tensor(np.stack([obs, obs]))[:, None])[1, 0, :3]
+    expected = (torch.tanh(mu).numpy() + 1.0) / 2.0 * (np.array([1, 1, 1]) - [-1, 0, 0]) + [
+        -1,
+        0,
+        0,
+    ]
+    np.testing.assert_allclose(agent.act(obs), expected, atol=1e-5)

@@ -1,0 +1,182 @@
+"""SAC for a batch of agents: SB3's SAC (``stable_baselines3/sac``) batched.
+
+Each agent follows SB3's off-policy loop and SAC's update with SB3's defaults: actions
+uniform in the action box until ``learning_starts``, then sampled from the agent's
+squashed Gaussian policy (``tanh(mu + std * eps)``, log std clamped to [-20, 2]);
+every ``train_freq`` steps past ``learning_starts``, ``gradient_steps`` updates on a
+batch of the agent's own memory, in SB3's order: the entropy coefficient (``auto``:
+``log alpha`` from 0, target entropy -3, the action's dimension) steps on
+``-log alpha (log pi + target)``; the two critics regress ``r + gamma (1 -
+terminated) (min_k Q_k'(s', a') - alpha log pi(a'|s'))`` with alpha as it was before
+that step; the actor descends ``alpha log pi - min_k Q_k``; the targets move by
+``tau`` every update. Adam for all three, no gradient clipping.
+
+As for the other batched learners, each agent's random streams are its own (numpy's
+for the warm-up and the batches, a torch generator for the policy's noise), so a run
+is another sample of SAC, not a replay of SB3's; agents share no number.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any, cast
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from lkbench.agents.params import SACParams
+from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, scale, unscale
+from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
+
+#: SB3's clamp of the policy's log standard deviation, and the squashing's epsilon.
+LOG_STD_MIN, LOG_STD_MAX, SQUASH_EPS = -20.0, 2.0, 1e-6
+ACTION_DIM = 3
+
+
+class BatchSAC:
+    """B SAC agents (one seed each) on B envs, as a ``BatchLearner``."""
+
+    def __init__(
+        self, feature_names: tuple[str, ...], params: SACParams, seeds: Sequence[int]
+    ) -> None:
+        self.params = params
+        self.seeds = list(seeds)
+        self.feature_names = feature_names
+        inputs, arch = len(feature_names), list(params.net_arch)
+        # one network for mu and log std (SB3: a shared latent, two heads)
+        self.actor = BatchMLP([inputs, *arch, 2 * ACTION_DIM], self.seeds)
+        critic_seeds = [[s * 7919 + 1 + k for s in self.seeds] for k in range(2)]
+        self.critics = [BatchMLP([inputs + ACTION_DIM, *arch, 1], s) for s in critic_seeds]
+        self.critic_targets = [BatchMLP([inputs + ACTION_DIM, *arch, 1], s) for s in critic_seeds]
+        for copy, critic in zip(self.critic_targets, self.critics, strict=True):
+            copy.copy_from(critic)
+        batch = len(self.seeds)
+        self.log_alpha = torch.nn.Parameter(torch.zeros(batch))
+        self.target_entropy = -float(ACTION_DIM)
+        lr = params.learning_rate
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
+        critic_params = [q for c in self.critics for q in c.parameters()]
+        self.critic_opt = torch.optim.Adam(critic_params, lr=lr)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr)
+        self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
+        self._noise = [torch.Generator().manual_seed(int(s) * 104729 + 7) for s in self.seeds]
+        size = params.buffer_size
+        self._obs = torch.zeros(batch, size, inputs)
+        self._next = torch.zeros(batch, size, inputs)
+        self._act = torch.zeros(batch, size, ACTION_DIM)
+        self._rew = torch.zeros(batch, size)
+        self._done = torch.zeros(batch, size)
+        self._pos = self._filled = self._step = 0
+        self._current = torch.zeros(batch, inputs)
+        self._scaled = np.zeros((batch, ACTION_DIM))
+
+    def begin(self, obs: np.ndarray) -> None:
+        self._current = copied(obs)
+
+    def _policy(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Sampled squashed actions (B x N x 3, in [-1, 1]) and their log-probabilities."""
+        out = self.actor(obs)
+        mu, log_std = out[..., :ACTION_DIM], out[..., ACTION_DIM:]
+        std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX).exp()
+        eps = torch.stack([torch.randn(mu.shape[1:], generator=g) for g in self._noise])
+        u = mu + std * eps
+        gaussian = -0.5 * (eps**2) - torch.log(std) - 0.5 * math.log(2 * math.pi)
+        action = torch.tanh(u)
+        log_prob = (gaussian - torch.log(1.0 - action**2 + SQUASH_EPS)).sum(-1)
+        return action, log_prob
+
+    def act(self, step: int, total_steps: int) -> np.ndarray:
+        self._step = step
+        if step - 1 < self.params.learning_starts:
+            raw = np.stack([rng.uniform(LOW, HIGH) for rng in self._rngs])
+            self._scaled = scale(raw)
+        else:
+            with torch.no_grad():
+                action, _ = self._policy(self._current.unsqueeze(1))
+            self._scaled = action.squeeze(1).numpy().astype(np.float64)
+        return unscale(self._scaled)
+
+    def learn(
+        self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
+    ) -> None:
+        next_input = copied(obs)
+        pos, size = self._pos, self.params.buffer_size
+        self._obs[:, pos] = self._current
+        self._next[:, pos] = next_input
+        self._act[:, pos] = torch.as_tensor(self._scaled, dtype=torch.float32)
+        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
+        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
+        self._pos, self._filled = (pos + 1) % size, min(self._filled + 1, size)
+        self._current = next_input
+        p = self.params
+        if self._step > p.learning_starts and self._step % p.train_freq == 0:
+            with denormals_flushed():
+                for _ in range(p.gradient_steps):
+                    self._train()
+
+    def _train(self) -> None:
+        p = self.params
+        index = torch.as_tensor(
+            np.stack([rng.integers(0, self._filled, size=p.batch_size) for rng in self._rngs])
+        )
+        pick = index.unsqueeze(-1)
+        obs = torch.gather(self._obs, 1, pick.expand(-1, -1, self._obs.shape[2]))
+        nxt = torch.gather(self._next, 1, pick.expand(-1, -1, self._next.shape[2]))
+        act = torch.gather(self._act, 1, pick.expand(-1, -1, ACTION_DIM))
+        rew, done = torch.gather(self._rew, 1, index), torch.gather(self._done, 1, index)
+        actions_pi, log_prob = self._policy(obs)
+        alpha = self.log_alpha.detach().exp().unsqueeze(1)  # before its own step, as SB3
+        alpha_loss = -(self.log_alpha.unsqueeze(1) * (log_prob + self.target_entropy).detach())
+        self.alpha_opt.zero_grad()
+        alpha_loss.mean(1).sum().backward()
+        self.alpha_opt.step()
+        with torch.no_grad():
+            next_act, next_log_prob = self._policy(nxt)
+            next_in = torch.cat([nxt, next_act], dim=2)
+            next_q = torch.stack([t(next_in).squeeze(-1) for t in self.critic_targets]).min(0)
+            target = rew + (1.0 - done) * p.gamma * (next_q.values - alpha * next_log_prob)
+        current = [c(torch.cat([obs, act], dim=2)).squeeze(-1) for c in self.critics]
+        critic_loss = 0.5 * torch.stack([((q - target) ** 2).mean(1).sum() for q in current]).sum()
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        pi_in = torch.cat([obs, actions_pi], dim=2)
+        q_pi = torch.stack([c(pi_in).squeeze(-1) for c in self.critics]).min(0).values
+        actor_loss = (alpha * log_prob - q_pi).mean(1).sum()
+        self.actor_opt.zero_grad()
+        actor_loss.backward()
+        self.actor_opt.step()
+        for copy, net in zip(self.critic_targets, self.critics, strict=True):
+            copy.copy_from(net, p.tau)
+        if not torch.isfinite(actor_loss):
+            raise FloatingPointError("a SAC loss is not finite")
+
+    def restart(self, b: int, obs: np.ndarray) -> None:
+        self._current[b] = copied(obs)
+
+    def agent(self, b: int, env: gym.Env) -> Any:
+        """Agent b as an SB3 SAC on ``env`` (saved as model.zip, loaded and evaluated
+        by the reference path as any; deterministic actions are ``tanh(mu)``)."""
+        from stable_baselines3 import SAC
+
+        from lkbench.agents.sb3 import SB3Agent
+
+        p = self.params
+        model = SAC(
+            "MlpPolicy", env, buffer_size=1, learning_rate=p.learning_rate, gamma=p.gamma,
+            tau=p.tau, seed=self.seeds[b], device="cpu",
+            policy_kwargs={"net_arch": list(p.net_arch)},
+        )  # fmt: skip
+        policy: Any = model.policy
+        copy_into(policy.actor.latent_pi, self.actor, b, layers=len(self.actor.weights) - 1)
+        last_w, last_b = self.actor.weights[-1][b].T, self.actor.biases[-1][b]
+        with torch.no_grad():  # the last layer holds both heads: mu, then log std
+            for head, rows in ((policy.actor.mu, slice(0, ACTION_DIM)),
+                               (policy.actor.log_std, slice(ACTION_DIM, None))):  # fmt: skip
+                head.weight.copy_(last_w[rows])
+                head.bias.copy_(last_b[rows])
+            cast(torch.Tensor, model.log_ent_coef).copy_(self.log_alpha[b].detach().reshape(1))
+        copy_critics(policy, self.critics, self.critic_targets, b)
+        return SB3Agent(model, env, None)
