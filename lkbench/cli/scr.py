@@ -102,7 +102,8 @@ def scr_server(
         flush=True,
     )
     try:
-        ends = server.serve()
+        with user_errors():  # a simulator that failed to start, at the first client
+            ends = server.serve()
     except KeyboardInterrupt:
         print("scr-server: interrupted", file=sys.stderr)
         raise typer.Exit(130) from None

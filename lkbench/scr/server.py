@@ -40,12 +40,14 @@ import dataclasses
 import logging
 import math
 import socket
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from lkbench import scenario as scenario_io
 from lkbench.core.errors import InputError
 from lkbench.scr.protocol import (
     IDENTIFIED,
@@ -60,6 +62,7 @@ from lkbench.scr.protocol import (
 )
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.sensors import SCRState
+from lkbench.task.termination import termination as termination_scheme
 from lkbench.world.spec import DEFAULT_BEAMS_DEG
 
 log = logging.getLogger(__name__)
@@ -141,13 +144,14 @@ class SCRServer:
     """Serve one scenario to one client at a time; :meth:`serve` runs the races."""
 
     def __init__(self, config: ServerConfig) -> None:
-        """Build the env (a bad scenario or scheme fails here, before any client comes,
-        and the first reset's cost is paid up front), then bind; InputError if either
-        fails."""
+        """Check the scenario and the scheme (a bad one fails here, before any client
+        comes), bind, then warm up behind the socket; InputError if either fails."""
         self.config = config
+        self._scenario = scenario_io.load(config.scenario)
+        termination_scheme(config.termination)
         self._env: LaneKeepingEnv | None = None
-        # Bound first: a client started with the server queues its identifications in
-        # the socket from the first moment, and the first one is answered.
+        # Bound first: a client started with the server is identified from the first
+        # moment (its first state waits for the warm-up).
         self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self._socket.bind((config.host, config.port))
@@ -156,17 +160,21 @@ class SCRServer:
             raise InputError(
                 f"cannot listen on udp://{config.host}:{config.port}: {err.strerror or err}"
             ) from None
-        # Then one reset: the first one loads the ray-casting kernel and starts the
-        # simulator (about a second), which a client waiting for its first state after
-        # ***identified*** would take for a lost server.
-        try:
-            self._env_for(DEFAULT_BEAMS_DEG).reset(seed=config.seed)
-        except BaseException:
-            self._socket.close()
-            raise
+        # The warm-up, in the background: building the env and its first reset load the
+        # ray-casting kernel and start the simulator (one to four seconds), which a
+        # client waiting for ***identified*** would take for a lost server.
+        self._warm_error: BaseException | None = None
+        self._warming = threading.Thread(target=self._warm_up, name="scr-warm-up", daemon=True)
+        self._warming.start()
         self._client: Address | None = None
         self.stopped = False
         self.ends: list[EpisodeEnd] = []
+
+    def _warm_up(self) -> None:
+        try:
+            self._build_env(DEFAULT_BEAMS_DEG).reset(seed=self.config.seed)
+        except BaseException as err:  # handed to the first use of the env
+            self._warm_error = err
 
     @property
     def address(self) -> Address:
@@ -197,6 +205,7 @@ class SCRServer:
             self._send(SHUTDOWN)
             self._client = None
         self._socket.close()
+        self._warming.join()
         if self._env is not None:
             self._env.close()
             self._env = None
@@ -358,18 +367,26 @@ class SCRServer:
             log.warning("send to %s:%d failed: %s", *self._client, err)
 
     def _env_for(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
-        """The env, built once; a client's own beam angles only change its adapter, so
-        that the first state follows the identification at once (a SUMO start costs
-        about a second, and the manual's clients wait one)."""
+        """The env the warm-up built (waiting for it, and raising what it raised); a
+        client's own beam angles only change its adapter, so that the first state
+        follows the identification at once."""
+        self._warming.join()
+        if self._warm_error is not None:
+            raise self._warm_error
+        env = self._build_env(beams)
+        if env.adapter.beams_deg != beams:
+            env.set_beams(beams)
+        return env
+
+    def _build_env(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
+        """The env, built once."""
         if self._env is None:
             client_ends = self.config.episode_ends == "client"
             self._env = LaneKeepingEnv(
-                self.config.scenario,
+                self._scenario,
                 termination=self.config.termination,
                 max_steps=self.config.max_steps or (UNLIMITED_STEPS if client_ends else None),
                 noisy=self.config.noisy,
                 beams_deg=beams,
             )
-        elif self._env.adapter.beams_deg != beams:
-            self._env.set_beams(beams)
         return self._env

@@ -554,3 +554,31 @@ def test_in_client_mode_only_the_client_ends_the_episode(serving):
 def test_episode_ends_is_checked():
     with pytest.raises(InputError, match="episode ends"):
         ServerConfig("racetrack", episode_ends="nobody")
+
+
+def test_the_server_identifies_a_client_before_its_warm_up_has_finished(monkeypatch):
+    """The server binds and answers identifications while its warm-up (building the
+    env, SUMO's start, the first reset) still runs: held here until released, it does
+    not keep ***identified*** from a client, only the first state."""
+    release = threading.Event()
+    warm_up = SCRServer._warm_up
+
+    def held(self):
+        release.wait(timeout=30)
+        warm_up(self)
+
+    monkeypatch.setattr(SCRServer, "_warm_up", held)
+    running = Running(scenario="racetrack", countdown_s=0.0)
+    try:
+        sock = _raw_client(running.port)
+        sock.send(b"SCR(init)")
+        assert sock.recv(65536) == IDENTIFIED  # the warm-up has not even begun
+        sock.settimeout(0.3)
+        with pytest.raises(TimeoutError):  # no state before the env exists
+            sock.recv(65536)
+        release.set()
+        sock.settimeout(30)
+        assert sock.recv(65536).startswith(b"(angle")
+    finally:
+        release.set()
+        running.stop()
