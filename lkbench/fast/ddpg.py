@@ -24,6 +24,7 @@ import numpy as np
 import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
+from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
@@ -76,12 +77,8 @@ class BatchTD3:
         self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch, size = len(self.seeds), params.buffer_size
-        self._obs = torch.zeros(batch, size, inputs)
-        self._next = torch.zeros(batch, size, inputs)
-        self._act = torch.zeros(batch, size, 3)
-        self._rew = torch.zeros(batch, size)
-        self._done = torch.zeros(batch, size)
-        self._pos = self._filled = self._updates = 0
+        self.memory = BatchMemory(batch, size, inputs, 3)
+        self._updates = 0
         self._current = torch.zeros(batch, inputs)
         self._noise = np.zeros((batch, 3))
         self._sigma = np.asarray(params.noise_sigma, dtype=np.float64)
@@ -113,14 +110,7 @@ class BatchTD3:
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
         next_input = copied(obs)
-        pos = self._pos
-        self._obs[:, pos] = self._current
-        self._next[:, pos] = next_input
-        self._act[:, pos] = torch.as_tensor(self._scaled, dtype=torch.float32)
-        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
-        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
-        self._pos = (pos + 1) % self.params.buffer_size
-        self._filled = min(self._filled + 1, self.params.buffer_size)
+        self.memory.add(self._current, self._scaled, reward, terminated, next_input)
         self._current = next_input
         for b in np.flatnonzero(terminated | truncated):
             self._noise[b] = 0.0  # SB3 resets the noise of an env whose episode ended
@@ -132,14 +122,7 @@ class BatchTD3:
 
     def _train(self) -> None:
         p = self.params
-        index = torch.as_tensor(
-            np.stack([rng.integers(0, self._filled, size=p.batch_size) for rng in self._rngs])
-        )
-        pick = index.unsqueeze(-1)
-        obs = torch.gather(self._obs, 1, pick.expand(-1, -1, self._obs.shape[2]))
-        nxt = torch.gather(self._next, 1, pick.expand(-1, -1, self._next.shape[2]))
-        act = torch.gather(self._act, 1, pick.expand(-1, -1, 3))
-        rew, done = torch.gather(self._rew, 1, index), torch.gather(self._done, 1, index)
+        obs, act, rew, done, nxt = self.memory.sample(self._rngs, p.batch_size)
         with torch.no_grad():
             noise = torch.zeros_like(act)
             if self.target_noise > 0:  # TD3's target smoothing, each agent's own draws

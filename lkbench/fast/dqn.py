@@ -27,6 +27,7 @@ import torch
 
 from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
+from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, clip_per_agent, denormals_flushed
 from lkbench.fast.qlearn import code_tiles
 
@@ -79,13 +80,7 @@ class BatchDQN:
         )
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch = len(self.seeds)
-        self._obs = torch.zeros(batch, self.buffer_size, inputs)
-        self._next = torch.zeros(batch, self.buffer_size, inputs)
-        self._act = torch.zeros(batch, self.buffer_size, dtype=torch.long)
-        self._rew = torch.zeros(batch, self.buffer_size)
-        self._done = torch.zeros(batch, self.buffer_size)
-        self._pos = 0
-        self._filled = 0
+        self.memory = BatchMemory(batch, self.buffer_size, inputs, 1)  # action tile indices
         self._current = torch.zeros(batch, inputs)
         self._chosen = np.zeros(batch, dtype=np.int64)
         self._step = 0
@@ -132,14 +127,7 @@ class BatchDQN:
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
         next_input = self.encode(obs)
-        pos = self._pos
-        self._obs[:, pos] = self._current
-        self._next[:, pos] = next_input
-        self._act[:, pos] = torch.as_tensor(self._chosen)
-        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
-        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
-        self._pos = (pos + 1) % self.buffer_size
-        self._filled = min(self._filled + 1, self.buffer_size)
+        self.memory.add(self._current, self._chosen[:, None], reward, terminated, next_input)
         self._current = next_input
         step = self._step
         if step % max(self.params.target_update_interval, 1) == 0:
@@ -150,15 +138,8 @@ class BatchDQN:
                     self._train()
 
     def _train(self) -> None:
-        index = torch.as_tensor(
-            np.stack([rng.integers(0, self._filled, size=self.batch_size) for rng in self._rngs])
-        )
-        gather = index.unsqueeze(-1)
-        obs = torch.gather(self._obs, 1, gather.expand(-1, -1, self._obs.shape[2]))
-        nxt = torch.gather(self._next, 1, gather.expand(-1, -1, self._next.shape[2]))
-        act = torch.gather(self._act, 1, index)
-        rew = torch.gather(self._rew, 1, index)
-        done = torch.gather(self._done, 1, index)
+        obs, tiles, rew, done, nxt = self.memory.sample(self._rngs, self.batch_size)
+        act = tiles.squeeze(-1).long()
         with torch.no_grad():
             best_next = self.q_target(nxt).max(dim=2).values
             target = rew + (1.0 - done) * self.params.gamma * best_next

@@ -28,6 +28,7 @@ import torch
 
 from lkbench.agents.params import SACParams
 from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, scale, unscale
+from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
 
 #: SB3's clamp of the policy's log standard deviation, and the squashing's epsilon.
@@ -63,12 +64,8 @@ class BatchSAC:
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         self._noise = [torch.Generator().manual_seed(int(s) * 104729 + 7) for s in self.seeds]
         size = params.buffer_size
-        self._obs = torch.zeros(batch, size, inputs)
-        self._next = torch.zeros(batch, size, inputs)
-        self._act = torch.zeros(batch, size, ACTION_DIM)
-        self._rew = torch.zeros(batch, size)
-        self._done = torch.zeros(batch, size)
-        self._pos = self._filled = self._step = 0
+        self.memory = BatchMemory(batch, size, inputs, ACTION_DIM)
+        self._step = 0
         self._current = torch.zeros(batch, inputs)
         self._scaled = np.zeros((batch, ACTION_DIM))
 
@@ -102,13 +99,7 @@ class BatchSAC:
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
         next_input = copied(obs)
-        pos, size = self._pos, self.params.buffer_size
-        self._obs[:, pos] = self._current
-        self._next[:, pos] = next_input
-        self._act[:, pos] = torch.as_tensor(self._scaled, dtype=torch.float32)
-        self._rew[:, pos] = torch.as_tensor(reward, dtype=torch.float32)
-        self._done[:, pos] = torch.as_tensor(terminated, dtype=torch.float32)
-        self._pos, self._filled = (pos + 1) % size, min(self._filled + 1, size)
+        self.memory.add(self._current, self._scaled, reward, terminated, next_input)
         self._current = next_input
         p = self.params
         if self._step > p.learning_starts and self._step % p.train_freq == 0:
@@ -118,14 +109,7 @@ class BatchSAC:
 
     def _train(self) -> None:
         p = self.params
-        index = torch.as_tensor(
-            np.stack([rng.integers(0, self._filled, size=p.batch_size) for rng in self._rngs])
-        )
-        pick = index.unsqueeze(-1)
-        obs = torch.gather(self._obs, 1, pick.expand(-1, -1, self._obs.shape[2]))
-        nxt = torch.gather(self._next, 1, pick.expand(-1, -1, self._next.shape[2]))
-        act = torch.gather(self._act, 1, pick.expand(-1, -1, ACTION_DIM))
-        rew, done = torch.gather(self._rew, 1, index), torch.gather(self._done, 1, index)
+        obs, act, rew, done, nxt = self.memory.sample(self._rngs, p.batch_size)
         actions_pi, log_prob = self._policy(obs)
         alpha = self.log_alpha.detach().exp().unsqueeze(1)  # before its own step, as SB3
         alpha_loss = -(self.log_alpha.unsqueeze(1) * (log_prob + self.target_entropy).detach())

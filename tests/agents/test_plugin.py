@@ -5,6 +5,7 @@ the leaderboard with the built-ins'."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -41,9 +42,11 @@ def venv(tmp_path_factory) -> Path:
     lines = [f"import site; site.addsitedir({path!r})" for path in sorted(parents)]
     (site / "_parent_environment.pth").write_text("\n".join(lines) + "\n")
     python = root / "bin" / "python"
+    source = root.parent / "lkbench-hillclimb"  # a copy: pip builds inside the source tree
+    shutil.copytree(PACKAGE, source)
     subprocess.run(
         [str(python), "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--no-index", str(PACKAGE)],
+         "--no-index", str(source)],
         check=True, capture_output=True, text=True,
     )  # fmt: skip
     return python

@@ -69,8 +69,17 @@ def test_a_batch_refuses_runs_that_do_not_share_their_settings(tmp_path):
     a = TrainConfig("qlearn", "racetrack", tmp_path / "a", steps=100)
     with pytest.raises(InputError, match="must share steps"):
         train_batch([a, dataclasses.replace(a, out=tmp_path / "b", steps=200)])
+    mine = tmp_path / "mine.py"
+    mine.write_text(
+        "from lkbench.agents.contestant import Contestant\n"
+        "def make():\n    return Contestant('mine', build=print, load=print)\n"
+    )
+    with pytest.raises(InputError, match="the fast path runs the built-in agents only"):
+        train_batch([dataclasses.replace(a, algo=f"{mine}:make")])
+    from lkbench.fast.learners import batch_learner
+
     with pytest.raises(InputError, match="no batched learner"):
-        train_batch([dataclasses.replace(a, algo="sac")])
+        batch_learner("ppo", ("trackPos",), None, [0])
 
 
 def _close(a: list[dict[str, str]], b: list[dict[str, str]], rel: float) -> bool:
@@ -138,7 +147,8 @@ def test_stored_transitions_keep_their_own_states(algo):
         learner.act(step, 100)
         buffer[:] = step  # the env writes the next observation into the same buffer
         learner.learn(buffer, np.zeros(2), np.zeros(2, bool), np.zeros(2, bool))
-    stored, following = learner._obs[0, :3, 0].tolist(), learner._next[0, :3, 0].tolist()
+    memory = learner.memory
+    stored, following = memory.obs[0, :3, 0].tolist(), memory.next[0, :3, 0].tolist()
     assert stored == [0.0, 1.0, 2.0] and following == [1.0, 2.0, 3.0]
 
 
