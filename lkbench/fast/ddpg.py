@@ -25,7 +25,7 @@ import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
+from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
 LOW = ACTION_LOW.astype(np.float64)
@@ -115,10 +115,7 @@ class BatchTD3:
         for b in np.flatnonzero(terminated | truncated):
             self._noise[b] = 0.0  # SB3 resets the noise of an env whose episode ended
         p = self.params
-        if self._step > p.learning_starts and self._step % p.train_freq == 0:
-            with denormals_flushed():
-                for _ in range(p.gradient_steps):
-                    self._train()
+        train_if_due(self._step, p.learning_starts, p.train_freq, p.gradient_steps, self._train)
 
     def _train(self) -> None:
         p = self.params

@@ -28,7 +28,7 @@ import torch
 from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, clip_per_agent, denormals_flushed
+from lkbench.fast.nets import BatchMLP, clip_per_agent, train_if_due
 from lkbench.fast.qlearn import code_tiles
 
 #: SB3's DQN clips each update's gradients to this norm.
@@ -132,10 +132,7 @@ class BatchDQN:
         step = self._step
         if step % max(self.params.target_update_interval, 1) == 0:
             self.q_target.copy_from(self.q_net)
-        if step > self.learning_starts and step % self.train_freq == 0:
-            with denormals_flushed():
-                for _ in range(self.gradient_steps):
-                    self._train()
+        train_if_due(step, self.learning_starts, self.train_freq, self.gradient_steps, self._train)
 
     def _train(self) -> None:
         obs, tiles, rew, done, nxt = self.memory.sample(self._rngs, self.batch_size)

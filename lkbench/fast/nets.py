@@ -14,7 +14,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import torch
 
@@ -81,6 +81,21 @@ def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:
     if bool((scale < 1.0).any()):  # most updates are within the norm: nothing to scale
         for g in grads:
             g.mul_(scale.reshape(-1, *([1] * (g.dim() - 1))))
+
+
+def train_if_due(
+    step: int,
+    learning_starts: int,
+    train_freq: int,
+    gradient_steps: int,
+    update: Callable[[], None],
+) -> None:
+    """SB3's off-policy schedule: ``gradient_steps`` updates every ``train_freq`` steps
+    once past ``learning_starts`` (subnormals flushed meanwhile: see below)."""
+    if step > learning_starts and step % train_freq == 0:
+        with denormals_flushed():
+            for _ in range(gradient_steps):
+                update()
 
 
 @contextlib.contextmanager

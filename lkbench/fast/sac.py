@@ -29,7 +29,7 @@ import torch
 from lkbench.agents.params import SACParams
 from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, scale, unscale
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, copy_into, denormals_flushed
+from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
 
 #: SB3's clamp of the policy's log standard deviation, and the squashing's epsilon.
 LOG_STD_MIN, LOG_STD_MAX, SQUASH_EPS = -20.0, 2.0, 1e-6
@@ -102,10 +102,7 @@ class BatchSAC:
         self.memory.add(self._current, self._scaled, reward, terminated, next_input)
         self._current = next_input
         p = self.params
-        if self._step > p.learning_starts and self._step % p.train_freq == 0:
-            with denormals_flushed():
-                for _ in range(p.gradient_steps):
-                    self._train()
+        train_if_due(self._step, p.learning_starts, p.train_freq, p.gradient_steps, self._train)
 
     def _train(self) -> None:
         p = self.params
