@@ -139,7 +139,7 @@ def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeRecord:
 TINY_HYPERPARAMETERS: dict[str, dict[str, int]] = {
     "qlearn": {},
     "dqn": {"learning_starts": 100},
-    "dqn-noreplay": {},
+    "dqn-noreplay": {"exploration_fraction": 0.3},  # the benchmark's 0.15 is of 400,000
     "ddac": {"learning_starts": 100},
     "td3": {"learning_starts": 100},
     "sac": {"learning_starts": 100},

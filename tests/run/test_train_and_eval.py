@@ -9,13 +9,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import pytest
 
 from lkbench.agents.base import TrainingDiverged
 from lkbench.agents.builtin import BUILTINS
-from lkbench.agents.params import QLearningParams
 from lkbench.agents.scripted import make_policy
 from lkbench.core.errors import InputError
 from lkbench.run.evaluation import evaluate
@@ -72,8 +70,10 @@ def test_cli_bad_hyperparameter_is_one_line_exit_2(tmp_path):
 def test_stop_when_learned_ends_training_with_the_first_learned_episode(
     tmp_path, monkeypatch, stop
 ):
-    scripted = SimpleNamespace(params=QLearningParams, make=lambda env, *_: _CenterlineLearner(env))
-    monkeypatch.setattr("lkbench.run.train.algorithm", lambda name: scripted)
+    scripted = dataclasses.replace(
+        BUILTINS["qlearn"], build=lambda env, *_: _CenterlineLearner(env), load=print
+    )  # the contestant API: Q-learning's name and settings, a scripted learner
+    monkeypatch.setattr("lkbench.run.train.resolve", lambda name: scripted)
     config = dataclasses.replace(
         tiny_config("qlearn", tmp_path / "run", steps=1500),
         max_episode_steps=300,  # the centreline driver laps racetrack in ~200 steps
