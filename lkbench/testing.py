@@ -136,7 +136,7 @@ def check_scenario(scenario: str | Path, laps: int = 1) -> EpisodeRecord:
 
 #: Hyperparameters of tiny training runs (tests, smoke checks): SB3's replay algorithms
 #: start learning after 100 steps.
-TINY_HYPERPARAMETERS: dict[str, dict[str, int]] = {
+TINY_HYPERPARAMETERS: dict[str, dict[str, float]] = {
     "qlearn": {},
     "dqn": {"learning_starts": 100},
     "dqn-noreplay": {"exploration_fraction": 0.3},  # the benchmark's 0.15 is of 400,000

@@ -318,9 +318,10 @@ def three_kinds(tmp_path_factory) -> Path:
     results = tmp_path_factory.mktemp("kinds") / "results"
     for name in ("headline-suite", "smoke", "tune-smoke"):
         shutil.copytree(FIXTURE / "smoke", results / name)
-    meta = read_json(results / "headline-suite" / "suite.json")
-    meta["suite"]["reported"] = True
-    write_json(results / "headline-suite" / "suite.json", meta)
+        meta = read_json(results / name / "suite.json")
+        meta["suite"] |= {"name": name, "reported": name == "headline-suite"}
+        write_json(results / name / "suite.json", meta)
+    shutil.copytree(FIXTURE / "smoke", results / "smoke-archive")  # the records of "smoke"
     out = results.parent / "boards"
     write_leaderboards(results, out)
     return out
@@ -346,6 +347,11 @@ def test_the_page_opens_with_the_headline_and_folds_the_tuning_suites(three_kind
     assert "## The paper's claims" in (three_kinds / "smoke.md").read_text()
     assert '<div class="scroll"><table class="results">' in text
     assert "0.0%" in text and "33,554.667" not in text  # formatted as the Markdown
+    archive = text.index('id="smoke-archive"')
+    assert text.index("Other suites") < archive < text.index('<details id="tuning">')
+    assert (
+        "An archive: the records of suite `smoke`" in (three_kinds / "smoke-archive.md").read_text()
+    )
 
 
 @pytest.mark.slow
