@@ -9,6 +9,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from lkbench.core.source import uncommitted_changes
+
 PACKAGES = (
     "gymnasium",
     "highway-env",
@@ -22,24 +24,20 @@ PACKAGES = (
 
 
 def git_commit() -> str | None:
-    """The commit of the lkbench checkout, with ``-dirty`` if it has changes."""
+    """The commit of the lkbench checkout, with ``-dirty`` if lkbench/ has uncommitted
+    changes (its code is not the commit's): the same rule as the reported suites'
+    refusal and ``--allow-dirty``'s mark, so results written meanwhile (a suite
+    running beside) do not make a record dirty."""
     root = Path(__file__).resolve().parents[2]  # lkbench/run/provenance.py -> the checkout
     try:
         sha = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5
         )
-        if sha.returncode != 0:
-            return None
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            timeout=5,
-        )
-        return sha.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
         return None
+    if sha.returncode != 0:
+        return None
+    return sha.stdout.strip() + ("-dirty" if uncommitted_changes() else "")
 
 
 def versions() -> dict[str, str | None]:
