@@ -8,6 +8,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$root"
 git checkout-index -a --prefix="$tmp/"
+rm -rf "$tmp/leaderboards"  # the committed files, some perhaps of suites that are gone
 (cd "$tmp" && PYTHONSAFEPATH=1 PYTHONPATH="$tmp" python -m lkbench leaderboard --results results --out leaderboards)
 rm -f leaderboards/*
 cp "$tmp"/leaderboards/* leaderboards/
