@@ -4,9 +4,9 @@ turning a user's mistake into a line on stderr and exit code 2, and progress bar
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Annotated, NoReturn
+from typing import Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
@@ -67,6 +67,15 @@ def fail(message: str, code: int = INPUT_ERROR) -> NoReturn:
     """Print one line on stderr and exit with ``code``."""
     print(message, file=sys.stderr)
     raise typer.Exit(code) from None
+
+
+@contextmanager
+def step_bar(description: str, total: int) -> Iterator[Callable[[int, Any], None]]:
+    """A progress bar of episode steps with the laps so far; yields the ``on_step``
+    hook that advances it (``evaluate``'s and ``run_episode``'s)."""
+    with progress("laps {task.fields[laps]}") as bar:
+        task = bar.add_task(description, total=total, laps=0)
+        yield lambda _step, state: bar.update(task, advance=1, laps=state.laps)
 
 
 def duration(seconds: float) -> str:

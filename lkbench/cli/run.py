@@ -19,6 +19,7 @@ from lkbench.cli.common import (
     errors,
     fail,
     progress,
+    step_bar,
     user_errors,
 )
 from lkbench.core.errors import InputError
@@ -89,15 +90,8 @@ def drive(
         pilot = make_policy(policy, env.track, env.scenario.vehicle, seed)
     frames: list | None = [] if video else None
     start = time.perf_counter()
-    with progress() as bar:
-        task = bar.add_task(f"{env.scenario.name} / {policy}", total=env.max_steps, laps=0)
-        record = run_episode(
-            env,
-            pilot,
-            seed,
-            on_step=lambda _, st: bar.update(task, advance=1, laps=st.laps),
-            frames=frames,
-        )
+    with step_bar(f"{env.scenario.name} / {policy}", env.max_steps) as hook:
+        record = run_episode(env, pilot, seed, on_step=hook, frames=frames)
     elapsed = time.perf_counter() - start
     env.close()
     if video is not None and frames is not None:
@@ -342,13 +336,11 @@ def evaluate_run(
             ensure_writable(Path(video) / "episode-0.mp4")
         cfg, agent, env = load_run(run.path, scenario, "rgb_array" if video else None)
     target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
-    with user_errors(), progress("laps {task.fields[laps]}") as bar:
+    with user_errors(), step_bar(f"evaluating {run.path}", episodes * env.max_steps) as hook:
         ensure_writable(target.result)
-        task = bar.add_task(f"evaluating {run.path}", total=episodes * env.max_steps, laps=0)
         result = evaluate(
             env, agent, episodes=episodes, out=target.path,
-            video_dir=Path(video) if video else None,
-            on_step=lambda _, st: bar.update(task, advance=1, laps=st.laps),
+            video_dir=Path(video) if video else None, on_step=hook,
         )  # fmt: skip
     env.close()
     console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
@@ -370,12 +362,12 @@ def _submit(
 
     if scenario is None:
         fail("--policy needs --scenario (a bundled name or a scenario file)")
-    with user_errors(), progress("laps {task.fields[laps]}") as bar:
+    with user_errors():
         total = episodes * load(scenario).episode.max_steps
-        task = bar.add_task(f"evaluating {policy}", total=total, laps=0)
+    with user_errors(), step_bar(f"evaluating {policy}", total) as hook:
         directory, record = submit(
             policy, scenario, results, name, trained_by, episodes, features, allow_dirty,
-            on_step=lambda _, st: bar.update(task, advance=1, laps=st.laps),
+            on_step=hook,
         )  # fmt: skip
     result = record["eval"] | {"scenario": record["cell"]["scenario"], "termination": "none"}
     console.print(f"{record['cell']['name']} {_means(result)} -> {directory}", soft_wrap=True)
