@@ -6,7 +6,6 @@ gymnasium env checker, a determinism check, and the centerline driver for laps.
 
 from __future__ import annotations
 
-import csv
 import math
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import numpy as np
 from lkbench.agents.scripted import make_policy, scripted_policy
 from lkbench.core.errors import InputError
 from lkbench.run.evaluation import EpisodeRecord, run_episode
+from lkbench.run.rundir import RunDir, read_rows
 from lkbench.run.train import TrainConfig
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.world.track import Track
@@ -162,6 +162,6 @@ def tiny_config(algo: str, out: Path, steps: int = 400, seed: int = 0) -> TrainC
 
 
 def episode_rows(run: Path) -> list[dict[str, str]]:
-    """A run's episodes.csv rows, without their wall times (what a rerun reproduces)."""
-    with (run / "episodes.csv").open() as f:
-        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in csv.DictReader(f)]
+    """A run's episode rows, without their wall times (what a rerun reproduces)."""
+    rows = read_rows(RunDir(run).episodes)
+    return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in rows]

@@ -9,7 +9,7 @@ old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
 
 ``cell.json``      the cell's configuration (written by the harness before it runs)
 ``run/``           the training run (``lkbench train``'s run directory)
-``eval/``          ``eval.json`` and ``trajectory.csv.gz`` of the final evaluation
+``eval/``          ``eval.json`` and ``trajectory.csv.xz`` of the final evaluation
 ``progress.json``  the running cell's episode, steps and best laps (for the display)
 ``worker.log``     what the cell's process printed, every attempt
 ``error.json``     the last failure: exit code and traceback (kept for the user)

@@ -17,6 +17,7 @@ import numpy as np
 
 from lkbench import scenario as scenario_io
 from lkbench.bench.cells import Status, is_reference, overrides_label, read_record, status
+from lkbench.task.lane_metrics import LANE_METRICS
 
 EVAL_METRICS = (
     "laps", "lap_time_s", "mean_abs_track_pos", "off_track_share", "collisions_per_km",
@@ -82,12 +83,13 @@ def _backend(scenario: str) -> str:
 
 
 def evaluation_of(record: dict[str, Any]) -> dict[str, float | None]:
-    """A cell's evaluation means; lap time over the episodes that completed a lap."""
+    """A cell's evaluation means (the lane-keeping metrics' too, None where the record
+    predates them); lap time over the episodes that completed a lap."""
     mean = record["eval"]["mean"]
     per_episode = record["eval"]["per_episode"]
     lap_times = [e["last_lap_time_s"] for e in per_episode if e["laps"] >= 1]
     per_km = [e["collisions_per_km"] for e in per_episode if e["collisions_per_km"] is not None]
-    out: dict[str, float | None] = {m: mean.get(m) for m in EVAL_METRICS}
+    out: dict[str, float | None] = {m: mean.get(m) for m in (*EVAL_METRICS, *LANE_METRICS)}
     out["lap_time_s"] = float(np.mean(lap_times)) if lap_times else None
     out["collisions_per_km"] = float(np.mean(per_km)) if per_km else None
     return out

@@ -75,7 +75,7 @@ def plot_trajectory(
         typer.Option(help="The scenario of an `lkbench eval RUN --scenario S` (its eval-S/)."),
     ] = None,
 ) -> None:
-    """Draw the evaluation's trajectory (trajectory.csv.gz) on the track, coloured by steering."""
+    """Draw the evaluation's trajectory (trajectory.csv.xz) on the track, coloured by steering."""
     from lkbench.core.jsonio import read_json
     from lkbench.core.paths import ensure_writable
     from lkbench.report.figures import trajectory_figure

@@ -24,7 +24,12 @@ overrides), over the suite's seeds. Columns (fixed; ``COLUMNS`` is their order):
   ``eval_laps``, ``eval_lap_time_s`` (episodes with
   a lap only), ``eval_mean_abs_track_pos``, ``eval_off_track_share``,
   ``eval_collisions_per_km``, ``eval_steer_rate_straight``, ``eval_steer_rate_curve``
-  (mean |change of steer| per second).
+  (mean |change of steer| per second);
+- lane keeping (docs/lane-keeping-metrics.md), the same way, blank where a cell's
+  record predates a metric: ``lane_rms_offset_m``, ``lane_max_offset_m``,
+  ``lane_min_edge_distance_m``, ``lane_min_tlc_s``, ``lane_max_lateral_accel``,
+  ``lane_max_lateral_jerk``, ``lane_iso_accel_share``, ``lane_iso_jerk_share``,
+  ``lane_admissibility``, ``lane_movement_smoothness``.
 
 Reference rows: the scripted drivers (``centerline``, ``scr-simple``) evaluated by the
 same protocol on each scenario, scheme ``none`` (they never leave the road, so the
@@ -47,17 +52,29 @@ import numpy as np
 
 from lkbench import scenario as scenario_io
 from lkbench.bench.cells import RECORD, Status, is_reference, status
-from lkbench.bench.results import EVAL_METRICS, Run, contestant, evaluation_of, run_of
+from lkbench.bench.results import (
+    EVAL_METRICS,
+    Run,
+    contestant,
+    evaluation_of,
+    run_of,
+)
 from lkbench.core.jsonio import read_json
 from lkbench.report.stats import iqm, stratified_bootstrap_ci
+from lkbench.task.lane_metrics import LANE_METRICS
 
 COLUMNS = (
     "scenario", "backend", "algorithm", "termination", "reward", "overrides", "protocol", "seeds",
     "converged",
     "converged_share", "censored", "episodes_iqm", "episodes_ci_low", "episodes_ci_high",
     "steps_iqm", "steps_ci_low", "steps_ci_high", "budget_steps", "wall_time_s",
-    *(f"eval_{m}" for m in EVAL_METRICS),
+    *(f"eval_{m}" for m in EVAL_METRICS), *(f"lane_{m}" for m in LANE_METRICS),
 )  # fmt: skip
+#: The evaluation columns and the record metric each one holds.
+EVALUATION_COLUMNS = (
+    *((f"eval_{m}", m) for m in EVAL_METRICS),
+    *((f"lane_{m}", m) for m in LANE_METRICS),
+)
 
 
 @dataclass
@@ -141,6 +158,13 @@ def _iqm_or_none(values: Iterable[float | None]) -> float | None:
     return float(iqm(present)) if present else None
 
 
+def _iqm_of_all(values: list[float | None]) -> float | None:
+    """The IQM when every run has the value (a lane metric some records predate must
+    not be an IQM over the newer seeds only)."""
+    present = [v for v in values if v is not None]
+    return float(iqm(present)) if len(present) == len(values) else None
+
+
 def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
     """One leaderboard row per (scenario, backend, algorithm, scheme, reward, overrides)."""
     groups: dict[tuple, list[Run]] = defaultdict(list)
@@ -169,9 +193,10 @@ def aggregate(runs: list[Run]) -> list[dict[str, Any]]:
             wall_time_s=float(np.mean([r.wall_time_s for r in group])),
         )
         at_budget = all(r.whole_budget for r in group)
-        for metric in EVAL_METRICS:
-            values = (r.evaluation[metric] for r in group)
-            row[f"eval_{metric}"] = _iqm_or_none(values) if at_budget else None
+        for column, metric in EVALUATION_COLUMNS:
+            values = [r.evaluation[metric] for r in group]
+            mean = _iqm_or_none if column.startswith("eval_") else _iqm_of_all
+            row[column] = mean(values) if at_budget else None
         rows.append(row)
     return rows
 
@@ -218,8 +243,8 @@ def evaluation_row(record: dict[str, Any], algorithm: str) -> dict[str, Any]:
         overrides="-",
         protocol=cell.get("protocol", 1),
     )
-    for metric in EVAL_METRICS:
-        row[f"eval_{metric}"] = evaluation[metric]
+    for column, metric in EVALUATION_COLUMNS:
+        row[column] = evaluation[metric]
     return row
 
 
@@ -278,6 +303,40 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
             f"{_fmt(r['eval_lap_time_s'])} | {_fmt(r['eval_mean_abs_track_pos'], 3)} | {off} | "
             f"{_fmt(r['eval_collisions_per_km'], 2)} | "
             f"{_fmt(r['eval_steer_rate_straight'], 2)} / {_fmt(r['eval_steer_rate_curve'], 2)} |"
+        )
+    return "\n".join(lines)
+
+
+#: The lane-keeping table's columns: header, CSV column, format ("%": a share).
+LANE_TABLE = (
+    ("RMS offset (m)", "lane_rms_offset_m", ".2f"),
+    ("min edge distance (m)", "lane_min_edge_distance_m", ".2f"),
+    ("min TLC (s)", "lane_min_tlc_s", ".2f"),
+    ("max lateral accel (m/s²)", "lane_max_lateral_accel", ".1f"),
+    ("over ISO accel", "lane_iso_accel_share", "%"),
+    ("max lateral jerk (m/s³)", "lane_max_lateral_jerk", ".1f"),
+    ("over ISO jerk", "lane_iso_jerk_share", "%"),
+    ("admissibility", "lane_admissibility", ".3f"),
+    ("smoothness (LDLJ)", "lane_movement_smoothness", ".2f"),
+)
+
+
+def lane_keeping_table(rows: list[dict[str, Any]]) -> str | None:
+    """The lane-keeping metrics of the rows that have any (None when none has: the
+    suite's records predate them)."""
+    measured = [r for r in rows if any(r[column] is not None for _, column, _ in LANE_TABLE)]
+    if not measured:
+        return None
+    header = "| scenario | algorithm | termination | " + " | ".join(h for h, _, _ in LANE_TABLE)
+    lines = [header + " |", "|" + "---|" * (3 + len(LANE_TABLE))]
+    for r in measured:
+        cells = [
+            "-" if r[c] is None else f"{r[c]:.1%}" if form == "%" else f"{r[c]:,{form}}"
+            for _, c, form in LANE_TABLE
+        ]
+        lines.append(
+            f"| {r['scenario']} ({r['backend']}) | {contestant(r['algorithm'], r['overrides'])} | "
+            f"{r['termination']} | " + " | ".join(cells) + " |"
         )
     return "\n".join(lines)
 

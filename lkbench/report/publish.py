@@ -33,6 +33,7 @@ from lkbench.report.figures import (
 from lkbench.report.leaderboard import (
     SuiteResults,
     aggregate,
+    lane_keeping_table,
     load_suite_results,
     markdown_table,
     provenance_lines,
@@ -112,6 +113,7 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         "cell's mean over its evaluation episodes (fixed seeds, deterministic actions). "
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
+        *lane_keeping_section(rows),
         *(
             [
                 "## The paper's claims",
@@ -136,6 +138,26 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
     return "\n".join(lines)
 
 
+def lane_keeping_section(rows: list[dict[str, Any]]) -> list[str]:
+    """The lane-keeping table under its heading, or nothing when no record has them."""
+    table = lane_keeping_table(rows)
+    if table is None:
+        return []
+    return [
+        "## Lane keeping",
+        "",
+        table,
+        "",
+        "The same evaluation episodes as driver-assistance engineers measure them "
+        "(docs/lane-keeping-metrics.md): IQM over seeds of each cell's mean; `-` where a "
+        "cell's record predates a metric. ISO 11270 bounds an assist to 3 m/s² and "
+        "5 m/s³ (0.5 s means); admissibility is Learn-to-Race's (1: no corner of the car "
+        "ever off the road); smoothness is the log dimensionless jerk (higher is "
+        "smoother).",
+        "",
+    ]
+
+
 def submitted_markdown(rows: list[dict[str, Any]], provenance: dict[str, list[str]]) -> str:
     """``submitted.md``: the submitted policies' evaluations, and what each one is."""
     lines = [
@@ -148,6 +170,7 @@ def submitted_markdown(rows: list[dict[str, Any]], provenance: dict[str, list[st
         "",
         markdown_table(rows),
         "",
+        *lane_keeping_section(rows),
         "## Provenance",
         "",
         *provenance_lines(provenance),

@@ -91,7 +91,7 @@ def train_batch(
         resolved = resolved_config(config, vec, params, contestant) | {"path": "fast"}
         write_json(run.config, resolved | {"run": run_info()})
     learner = batch_learner(contestant.name, vec.features.names, params, [c.seed for c in configs])
-    rows = [EpisodeRows(run.episodes) for run in runs]
+    rows = [EpisodeRows(run.episode_log()) for run in runs]
     convergences = [Convergence(sc.episode.learned_laps, total) for _ in configs]
     curves = (
         [CurvePoints(curve_steps(total, first.curve_points), run.curve) for run in runs]
@@ -137,6 +137,6 @@ def train_batch(
     for b, (config, run) in enumerate(zip(configs, runs, strict=True)):
         model = learner.agent(b, eval_env).save(run.path)
         summary = run_summary(config, sc.name, convergences[b], total, wall, total / wall, model)
-        write_json(run.summary, summary)
+        run.finish(summary)
         summaries.append(summary)
     return summaries

@@ -72,17 +72,17 @@ class LaneRecorder:
 
     def __init__(self, track: Any) -> None:
         self.track = track
-        self.rows: list[tuple[float, float, float, float, float]] = []
+        self.rows: list[tuple[float, float, float, float, float, float]] = []
 
     def add(self, state: SCRState) -> None:
         half = 0.5 * float(self.track.widths[self.track.index_at(state.distFromStart)])
-        self.rows.append((state.trackPos, half, state.speedX, state.speedY, state.yaw))
+        self.rows.append((state.trackPos, half, state.speedX, state.speedY, state.yaw, state.angle))
 
     def metrics(self, dt: float) -> dict[str, float | None]:
         if not self.rows:
             return dict.fromkeys(LANE_METRICS)
-        track_pos, half, speed_x, speed_y, yaw = np.array(self.rows).T
-        return lane_keeping_metrics(track_pos, half, speed_x, speed_y, yaw, dt)
+        track_pos, half, speed_x, speed_y, yaw, angle = np.array(self.rows).T
+        return lane_keeping_metrics(track_pos, half, speed_x, speed_y, yaw, dt, angle)
 
 
 def run_episode(
@@ -153,7 +153,7 @@ def evaluate(
     video_dir: Path | None = None,
 ) -> dict:
     """Evaluate a policy on fixed seeds with deterministic actions; the leaderboard's
-    only source of numbers. Writes ``eval.json`` and ``trajectory.csv.gz`` (episode 0)
+    only source of numbers. Writes ``eval.json`` and ``trajectory.csv.xz`` (episode 0)
     into ``out`` when given, and a video of each episode (``episode-<k>.mp4``) into
     ``video_dir`` (the env must render ``rgb_array``).
     """

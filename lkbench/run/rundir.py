@@ -2,12 +2,15 @@
 
 A training run (``lkbench train --out DIR``, a bench cell's ``run/``) holds
 ``config.json`` (the resolved configuration and provenance), ``episodes.csv`` (one row
-per training episode), the model, ``checkpoint/`` while it runs, and ``summary.json``,
-written last: a directory without it is an unfinished run. An evaluation directory
-(``eval/`` of a cell, a run directory itself after ``lkbench eval``, or its
-``eval-<scenario>/``) holds ``eval.json`` and the trajectory of episode 0:
-``trajectory.csv.gz`` (float32 values, gzip without a timestamp, so the same run
-gives the same bytes), or ``trajectory.csv`` in records before lkbench 0.3.0.
+per training episode, appended while it runs), the model, ``checkpoint/`` while it
+runs, and ``summary.json``, written last: a directory without it is an unfinished run.
+A finished run's episode log is ``episodes.csv.xz`` (xz-compressed when the run ends: a
+fifth of the bytes, and pandas and ``xzcat`` read it as they are).
+An evaluation directory (``eval/`` of a cell, a run directory itself after ``lkbench
+eval``, or its ``eval-<scenario>/``) holds ``eval.json`` and the trajectory of episode 0,
+``trajectory.csv.xz``. Older records keep the names they were written with and still
+read: ``trajectory.csv.gz`` and a plain ``episodes.csv`` (0.3.x), ``trajectory.csv``
+(before 0.3.0). xz output has no timestamp: the same run gives the same bytes.
 """
 
 from __future__ import annotations
@@ -15,17 +18,28 @@ from __future__ import annotations
 import csv
 import gzip
 import io
+import lzma
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 from lkbench.core.errors import InputError
+from lkbench.core.jsonio import write_atomic, write_json
 
 #: A bench cell's directory holds its training run and its evaluation under these.
 CELL_RUN = "run"
 CELL_EVAL = "eval"
-#: The trajectory file of an evaluation.
-TRAJECTORY = "trajectory.csv.gz"
+#: The trajectory file of an evaluation, then the names older records used.
+TRAJECTORY = "trajectory.csv.xz"
+OLDER_TRAJECTORIES = ("trajectory.csv.gz", "trajectory.csv")
+#: A training run's episode log while it runs, and once the run has finished.
+EPISODE_LOG = "episodes.csv"
+EPISODES = "episodes.csv.xz"
+
+
+def compress(text: bytes) -> bytes:
+    """xz at its strongest preset: deterministic bytes, and CSV compresses 5-10x."""
+    return lzma.compress(text, preset=9)
 
 
 @dataclass(frozen=True)
@@ -40,17 +54,18 @@ class EvalDir:
 
     @property
     def trajectory(self) -> Path:
-        """The trajectory file there is (the compressed one when both could be)."""
-        compressed = self.path / TRAJECTORY
-        old = self.path / "trajectory.csv"
-        return old if old.is_file() and not compressed.is_file() else compressed
+        """The trajectory file there is (today's name when there is none yet)."""
+        for name in (TRAJECTORY, *OLDER_TRAJECTORIES):
+            if (self.path / name).is_file():
+                return self.path / name
+        return self.path / TRAJECTORY
 
     def write_trajectory(
         self, fields: tuple[str, ...], rows: list[tuple], decimals: dict[str, int]
     ) -> Path:
         """Write the rows compressed, each number with its field's decimals (integers
         as they are): a figure's resolution, not the float's, so a 3,000-step episode
-        takes about 50 KB instead of 140 KB as float32 text."""
+        takes about 33 KB instead of 140 KB as float32 text."""
         path = self.path / TRAJECTORY
         text = io.StringIO()
         writer = csv.writer(text)
@@ -63,13 +78,15 @@ class EvalDir:
                     for v, d in zip(row, places, strict=True)
                 ]
             )
-        with path.open("wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) as out:
-            out.write(text.getvalue().encode())
+        write_atomic(path, compress(text.getvalue().encode()))
         return path
 
 
 def read_rows(path: Path) -> list[dict[str, str]]:
-    """The rows of a CSV file, compressed (``.gz``) or not."""
+    """The rows of a CSV file, compressed (``.xz``, ``.gz``) or not."""
+    if path.suffix == ".xz":
+        with lzma.open(path, "rt", newline="") as f:
+            return list(csv.DictReader(f))
     if path.suffix == ".gz":
         with gzip.open(path, "rt", newline="") as f:
             return list(csv.DictReader(f))
@@ -89,7 +106,24 @@ class RunDir:
 
     @property
     def episodes(self) -> Path:
-        return self.path / "episodes.csv"
+        """The episode log there is: the compressed one of a finished run, or the one
+        a run appends to."""
+        compressed = self.path / EPISODES
+        return compressed if compressed.is_file() else self.path / EPISODE_LOG
+
+    def episode_log(self) -> Path:
+        """The file a starting (or resuming) run appends its episodes to; a compressed
+        log of an earlier, interrupted finish is removed, so one log is current."""
+        (self.path / EPISODES).unlink(missing_ok=True)
+        return self.path / EPISODE_LOG
+
+    def finish(self, summary: dict) -> None:
+        """End the run: the episode log compressed, then ``summary.json``, written last
+        (a run killed in between is unfinished and still has its plain log)."""
+        log = self.path / EPISODE_LOG
+        write_atomic(self.path / EPISODES, compress(log.read_bytes()))
+        write_json(self.summary, summary)
+        log.unlink()
 
     @property
     def summary(self) -> Path:

@@ -36,7 +36,7 @@ from lkbench.run.checkpoints import CHECKPOINT_EVERY_S, Checkpointer, latest
 from lkbench.run.curve import LearningCurve, curve_steps, read_curve
 from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.provenance import run_info
-from lkbench.run.rundir import RunDir
+from lkbench.run.rundir import RunDir, read_rows
 from lkbench.scenario import Scenario
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.metrics import EpisodeMetrics
@@ -276,7 +276,7 @@ def train(
         convergence(row)
     start_step = state.step if state else 0
     logged = EpisodeLog(
-        env, run.episodes, convergence, kept, start_step, state.wall_time_s if state else 0
+        env, run.episode_log(), convergence, kept, start_step, state.wall_time_s if state else 0
     )
     training_env: gym.Env = logged
     curve = None
@@ -323,7 +323,7 @@ def train(
         config, env.scenario.name, convergence, trained[0], logged.wall_time_s,
         (trained[0] - start_step) / elapsed, model,
     )  # fmt: skip
-    write_json(run.summary, summary)
+    run.finish(summary)
     return summary
 
 
@@ -396,9 +396,8 @@ _TEXT_FIELDS = ("cause",)
 
 
 def _episode_rows(path: Path) -> list[dict[str, Any]]:
-    """The rows of an episodes.csv, with their numbers as numbers."""
-    with path.open(newline="") as f:
-        rows = list(csv.DictReader(f))
+    """The rows of an episode log, with their numbers as numbers."""
+    rows = read_rows(path)
     return [
         {
             k: v if k in _TEXT_FIELDS else int(v) if k in _INT_FIELDS else float(v)

@@ -286,7 +286,7 @@ def test_a_suite_copies_the_cells_another_suite_finished_and_runs_the_rest(
         record = read_json(results / "subset" / name / "record.json")
         assert record["reused_from"] == f"smoke/{name}"
         assert record["cell"]["suite"] == "subset"
-        assert (results / "subset" / name / "eval" / "trajectory.csv.gz").is_file()
+        assert (results / "subset" / name / "eval" / "trajectory.csv.xz").is_file()
     # --dry-run --markdown: the finished cells' table, nothing run.
     table = tmp_path / "table.md"
     assert _bench(results, "--dry-run", "--markdown", str(table), suite=str(subset)).returncode == 0

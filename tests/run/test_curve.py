@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import gzip
 
 import pytest
 
@@ -55,8 +56,8 @@ def test_curve_points_are_evaluated_under_scheme_none(tmp_path):
 
 
 def test_trajectories_are_compact_deterministic_and_readable(tmp_path):
-    """Each field to its decimals, gzip without a timestamp: the same rows give the
-    same bytes; a record of before 0.3.0 (trajectory.csv) still reads."""
+    """Each field to its decimals, xz (no timestamp): the same rows give the same
+    bytes; the older records' trajectory.csv.gz and trajectory.csv still read."""
     from lkbench.run.evaluation import TRAJECTORY_DECIMALS, TRAJECTORY_FIELDS
     from lkbench.run.rundir import EvalDir, read_rows
 
@@ -69,7 +70,29 @@ def test_trajectories_are_compact_deterministic_and_readable(tmp_path):
     (row,) = read_rows(first.trajectory)
     assert row["step"] == "1" and row["y"] == "2.00" and row["x"] == "0.10"
     assert row["trackPos"] == "-0.250" and row["speedX"] == "54.3" and row["on_curve"] == "1"
+    assert first.trajectory.name == "trajectory.csv.xz"
     old = EvalDir(tmp_path / "old")
     old.path.mkdir()
     (old.path / "trajectory.csv").write_text("step,x\n1,0.5\n")
     assert old.trajectory.name == "trajectory.csv" and read_rows(old.trajectory)[0]["x"] == "0.5"
+    with gzip.open(old.path / "trajectory.csv.gz", "wt") as f:
+        f.write("step,x\n1,0.75\n")
+    assert old.trajectory.name == "trajectory.csv.gz"
+    assert read_rows(old.trajectory)[0]["x"] == "0.75"
+
+
+def test_a_finished_runs_episode_log_is_compressed_and_an_interrupted_finish_is_not(
+    tmp_path,
+):
+    """finish() compresses the log, then writes summary.json, then drops the plain log;
+    a run starting again drops a compressed log an interrupted finish left."""
+    from lkbench.run.rundir import RunDir, read_rows
+
+    run = RunDir(tmp_path)
+    log = run.episode_log()
+    log.write_text("episode,laps\n0,1\n1,10\n")
+    run.finish({"episodes": 2})
+    assert run.finished and not log.exists() and run.episodes.name == "episodes.csv.xz"
+    assert [r["laps"] for r in read_rows(run.episodes)] == ["1", "10"]
+    run.summary.unlink()  # as if killed after the compressed log, before the summary
+    assert run.episode_log() == log and run.episodes == log

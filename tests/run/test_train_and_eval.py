@@ -136,7 +136,7 @@ def test_cli_train_then_eval(tmp_path, algo):
     result = json.loads((run / "eval.json").read_text())
     assert result["seeds"] == [1_000_000, 1_000_001]
     assert len(result["per_episode"]) == 2
-    rows = read_rows(run / "trajectory.csv.gz")
+    rows = read_rows(run / "trajectory.csv.xz")
     assert list(rows[0])[:6] == ["step", "x", "y", "s", "trackPos", "steer"]
     assert config["sensor_convention"] == SENSOR_CONVENTION
 

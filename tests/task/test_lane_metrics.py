@@ -60,3 +60,40 @@ def test_over_the_edge_the_edge_distance_is_negative_and_no_tlc_is_counted():
 def test_too_short_an_episode_has_no_derivatives():
     m = lane_keeping_metrics(np.zeros(2), np.ones(2), np.zeros(2), np.zeros(2), np.zeros(2), DT)
     assert tuple(m) == LANE_METRICS and m["max_lateral_accel"] is None
+
+
+def test_admissibility_counts_the_cars_corners_off_the_road():
+    """Learn-to-Race's rule, 1 - sqrt(mean corners off): on the axis 1; with the car's
+    left side 0.5 m over the edge for a quarter of the time, two corners out then, so
+    1 - sqrt(2 / 4); crosswise (angle pi/2) on a road narrower than the car is long,
+    the front and rear corners are off at every step: 1 - sqrt(4)."""
+    on_axis = lane_keeping_metrics(STILL, HALF, STILL, STILL, STILL, DT)
+    assert on_axis["admissibility"] == 1.0
+    track_pos = np.where(np.arange(len(T)) < len(T) // 4, 3.5 / 4.0, 0.0)
+    over = lane_keeping_metrics(track_pos, HALF, STILL, STILL, STILL, DT)
+    assert over["admissibility"] == pytest.approx(1.0 - math.sqrt(2 * 0.25))
+    narrow = np.full_like(T, 2.0)
+    crosswise = lane_keeping_metrics(
+        STILL, narrow, STILL, STILL, STILL, DT, angle=np.full_like(T, math.pi / 2)
+    )
+    assert crosswise["admissibility"] == pytest.approx(-1.0)
+
+
+def test_movement_smoothness_is_the_log_dimensionless_jerk_of_the_acceleration():
+    """A sine acceleration a0 sin(w t) over whole periods: peak a0, mean squared jerk
+    (a0 w)^2 / 2, so LDLJ-A = -ln(T * T (a0 w)^2 / 2 / a0^2) = -ln(T^2 w^2 / 2),
+    whatever a0 (dimensionless); a steady circle's constant acceleration has none."""
+    from lkbench.task.lane_metrics import log_dimensionless_jerk
+
+    fine = np.arange(0.0, 40.0, 0.001)
+    omega = 2 * math.pi / 8.0
+    for a0 in (0.5, 4.0):
+        value = log_dimensionless_jerk(a0 * np.sin(omega * fine), 0.001)
+        assert value == pytest.approx(-math.log(40.0**2 * omega**2 / 2), abs=1e-3)
+    v, radius = 20.0, 80.0
+    circle = lane_keeping_metrics(STILL, HALF, np.full_like(T, v * 3.6), STILL, v * T / radius, DT)
+    assert circle["movement_smoothness"] is None
+    weave = lane_keeping_metrics(
+        STILL, HALF, np.full_like(T, 90.0), STILL, 0.05 * np.sin(omega * T), DT
+    )
+    assert weave["movement_smoothness"] is not None and weave["movement_smoothness"] < 0
