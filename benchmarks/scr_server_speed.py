@@ -5,10 +5,13 @@ The SCR championship's example driver (SimpleDriver) drives both: in-process it 
 ``env.step`` directly; over the protocol, ``lkbench scr-server`` runs in its own process
 (lockstep) and this process is the client (``lkbench.scr.client``: parsing the state
 string, writing the action), as a TORCS-era Python client would be; then the same with
-both processes pinned to one core. TORCS's SCR server is bound to real time: 50 ticks a
-second.
+both processes pinned to one core; then a race of several cars (``--cars``, 3 by
+default), one client per car, all in this process (each step: every car's action
+sent, then every car's state read), beside the same race stepped in-process
+(:class:`lkbench.task.race.RaceEnv`). A race's steps/s counts steps of the race (each
+one a step of every car). TORCS's SCR server is bound to real time: 50 ticks a second.
 
-    python benchmarks/scr_server_speed.py [--steps 5000] [--scenario racetrack]
+    python benchmarks/scr_server_speed.py [--steps 5000] [--scenario racetrack] [--cars 3]
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from lkbench.agents.scripted import SIMPLE_DRIVER_BEAMS_DEG, SimpleDriver
 from lkbench.scenario import load as load_scenario
 from lkbench.scr.client import SCRClient
 from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.race import RaceEnv
 
 TORCS_TICKS_PER_S = 50
 
@@ -43,37 +47,51 @@ def in_process(scenario: str, steps: int) -> float:
     return steps / elapsed
 
 
-def through_the_protocol(scenario: str, steps: int) -> float:
+def race_in_process(scenario: str, steps: int, cars: int) -> float:
+    """Race steps per second of ``cars`` SimpleDrivers in the race env itself."""
+    env = RaceEnv(scenario, cars=cars, max_steps=steps + 1, beams_deg=SIMPLE_DRIVER_BEAMS_DEG)
+    drivers = [SimpleDriver() for _ in range(cars)]
+    _, infos = env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        actions = {a: drivers[k].act(None, infos[a]["scr"]) for k, a in enumerate(env.agents)}
+        _, _, _, _, infos = env.step(actions)
+    elapsed = time.perf_counter() - start
+    env.close()
+    return steps / elapsed
+
+
+def through_the_protocol(scenario: str, steps: int, cars: int = 1) -> float:
+    """Race steps per second of ``lkbench scr-server --cars N`` in lockstep, its N
+    clients in this process."""
     server = subprocess.Popen(
         [
-            sys.executable,
-            "-m",
-            "lkbench",
-            "scr-server",
-            scenario,
-            "--port",
-            "0",
-            "--max-steps",
-            str(steps + 1),
-            "--episodes",
-            "1",
+            sys.executable, "-m", "lkbench", "scr-server", scenario, "--port", "0",
+            "--cars", str(cars), "--max-steps", str(steps + 1), "--episodes", "1",
+            "--countdown", "0",
         ],
         stderr=subprocess.PIPE,
         text=True,
-    )
-    port = int(re.search(r":(\d+) ", server.stderr.readline()).group(1))
-    driver = SimpleDriver()
-    with SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
+    )  # fmt: skip
+    banner = server.stderr.readline()
+    ports = [int(p) for p in re.search(r":([\d,]+) ", banner).group(1).split(",")]
+    drivers = [SimpleDriver() for _ in range(cars)]
+    clients = [SCRClient(port=port, beams_deg=SIMPLE_DRIVER_BEAMS_DEG) for port in ports]
+    for client in clients:
         client.identify()
-        state = client.receive()
-        start = time.perf_counter()
-        for _ in range(steps):
+    states = [client.receive() for client in clients]
+    start = time.perf_counter()
+    for _ in range(steps):
+        for client, driver, state in zip(clients, drivers, states, strict=True):
             steer, accel, brake = driver.act(None, state)
             client.act(float(steer), float(accel), float(brake))
-            state = client.receive()
-        elapsed = time.perf_counter() - start
+        states = [client.receive() for client in clients]
+    elapsed = time.perf_counter() - start
+    for client in clients:
         client.act(0.0, 0.0, 0.0)  # the last step: the server shuts down
     server.communicate(timeout=30)
+    for client in clients:
+        client.close()
     return steps / elapsed
 
 
@@ -102,9 +120,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--scenario", default="racetrack")
+    parser.add_argument("--cars", type=int, default=3)
     args = parser.parse_args()
     direct = in_process(args.scenario, args.steps)
     udp = through_the_protocol(args.scenario, args.steps)
+    race_direct = race_in_process(args.scenario, args.steps, args.cars)
+    race_udp = through_the_protocol(args.scenario, args.steps, args.cars)
     trip = udp_round_trip_us()
     # Lockstep: client and server never run at once. On one core, each hands over to
     # the other directly instead of waking an idle core (tens of microseconds on a VM).
@@ -123,6 +144,10 @@ def main() -> None:
             f"| lkbench scr-server over UDP, Python client{what} | {speed:,.0f} | "
             f"{speed / direct:.2f}x | {speed * step_s:,.0f} |"
         )
+    print(f"| race of {args.cars} cars, in-process race env | {race_direct:,.0f} | "
+          f"{race_direct / direct:.2f}x | {race_direct * step_s:,.0f} |")  # fmt: skip
+    print(f"| race of {args.cars} cars, scr-server --cars {args.cars} over UDP | "
+          f"{race_udp:,.0f} | {race_udp / direct:.2f}x | {race_udp * step_s:,.0f} |")  # fmt: skip
     print(f"| TORCS's SCR server (real time) | {TORCS_TICKS_PER_S} | | 1 |")
     print(
         f"UDP round trip of 500 bytes between two processes: {trip:.0f} us, "

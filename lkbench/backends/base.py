@@ -24,6 +24,9 @@ if TYPE_CHECKING:
 
 #: Opponents are not placed closer than this to the ego's start (m of arc length).
 START_CLEARANCE = 15.0
+#: A race's grid (several cars, ``cars``): car k starts this far behind car k - 1 (m
+#: of arc length), one lane to its left, as TORCS's staggered grid.
+GRID_GAP_M = 10.0
 
 
 class EgoReading(NamedTuple):
@@ -93,6 +96,31 @@ class Backend(Protocol):
         """Release the simulator."""
 
 
+class RaceBackend(Backend, Protocol):
+    """A backend that races several cars on one track (``cars`` > 1), each moved by
+    its own vehicle model; car 0 is the ego of the single-car API above."""
+
+    cars: int
+
+    def grid_offset(self, car: int) -> float:
+        """How far behind car 0 car ``car`` starts (m of arc length)."""
+
+    def step_cars(self, controls: list[tuple[float, float, float]], off_road: list[bool]) -> None:
+        """Hold each racing car's (steer, accel, brake) for one policy step."""
+
+    def car(self, k: int) -> EgoReading:
+        """Car k's pose and velocity now."""
+
+    def opponents_of(self, k: int) -> list[tuple[float, float]]:
+        """What car k sees as opponents: the traffic and the other racing cars."""
+
+    def collisions_of(self, k: int) -> int:
+        """Car k's contacts since reset, with traffic and with the other cars."""
+
+    def retire(self, k: int) -> None:
+        """Take car k off the track (its episode has ended): nobody sees or hits it."""
+
+
 class BackendBase:
     """The simulator-independent half of a backend (subclasses add the simulator).
 
@@ -102,30 +130,56 @@ class BackendBase:
     :meth:`count_contact`.
     """
 
-    def __init__(self, scenario: Scenario, track: Track, lane_count: int) -> None:
+    def __init__(self, scenario: Scenario, track: Track, lane_count: int, cars: int = 1) -> None:
         self.scenario = scenario
         self.track = track
         self.lane_count = lane_count
+        self.cars = cars
         self.model = VehicleModel(scenario.vehicle)
         episode = scenario.episode
         self.substeps = episode.simulation_frequency // episode.policy_frequency
         self.sim_dt = 1.0 / episode.simulation_frequency
-        self._collisions = 0
-        self._in_contact = False
+        self.reset_contacts()
 
     @property
     def collisions(self) -> int:
-        return self._collisions
+        return self._collisions[0]
+
+    # A backend of one car races alone: the race API on top of the single-car one
+    # (HighwayBackend races several).
+    def step_cars(self, controls: list[tuple[float, float, float]], off_road: list[bool]) -> None:
+        (steer, accel, brake), (off,) = controls[0], off_road
+        self.step(steer, accel, brake, off)  # type: ignore[attr-defined]
+
+    def car(self, k: int) -> EgoReading:
+        return self.ego()  # type: ignore[attr-defined]
+
+    def opponents_of(self, k: int) -> list[tuple[float, float]]:
+        return self.opponents()  # type: ignore[attr-defined]
+
+    def retire(self, k: int) -> None:
+        """A car alone has nobody to get out of the way of."""
+
+    def collisions_of(self, k: int) -> int:
+        return self._collisions[k]
 
     def lane_offset(self, s: float, lane: int) -> float:
         """Lateral offset (m, left of the axis) of the centre of lane ``lane`` at s."""
         half = self.track.widths[self.track.index_at(s)] / 2.0
         return -half + (lane + 0.5) * (2.0 * half / self.lane_count)
 
-    def start_state(self) -> VehicleState:
-        """The ego's state at the scenario's start (gear and rpm set by one zero step)."""
+    @staticmethod
+    def grid_offset(car: int) -> float:
+        """How far behind car 0 car ``car`` starts (m of arc length)."""
+        return car * GRID_GAP_M
+
+    def start_state(self, car: int = 0) -> VehicleState:
+        """Car ``car``'s state at the scenario's start (gear and rpm set by one zero
+        step): the ego's start for car 0, its place on the grid for the others."""
         ego = self.scenario.ego
-        x, y, yaw = self.track.pose_at(ego.start, self.lane_offset(ego.start, ego.lane))
+        s = (ego.start - self.grid_offset(car)) % self.track.length
+        lane = (ego.lane + car) % self.lane_count
+        x, y, yaw = self.track.pose_at(s, self.lane_offset(s, lane))
         state = VehicleState(x, y, yaw, ego.speed)
         self.model.step(state, 0.0, 0.0, 0.0, 0.0)
         return state
@@ -145,10 +199,24 @@ class BackendBase:
         return (self.scenario.ego.start + gap) % length, lane, speed
 
     def reset_contacts(self) -> None:
-        self._collisions, self._in_contact = 0, False
+        self._collisions = [0] * self.cars
+        self._in_contact = [False] * self.cars
+        self.pair_contacts: dict[tuple[int, int], int] = {}
+        """Contacts between racing cars i < j since reset, each counted once."""
+        self._touching_pairs: set[tuple[int, int]] = set()
 
-    def count_contact(self, touching: bool) -> None:
-        """Count a contact once, when it begins (TORCS's damage counts hits, not time)."""
-        if touching and not self._in_contact:
-            self._collisions += 1
-        self._in_contact = touching
+    def count_contact(self, touching: bool, car: int = 0) -> None:
+        """Count a contact with traffic once, when it begins (TORCS's damage counts
+        hits, not time)."""
+        if touching and not self._in_contact[car]:
+            self._collisions[car] += 1
+        self._in_contact[car] = touching
+
+    def count_pair_contacts(self, touching: set[tuple[int, int]]) -> None:
+        """Count each contact between two racing cars once, when it begins: a point of
+        damage for each of the two."""
+        for pair in touching - self._touching_pairs:
+            self.pair_contacts[pair] = self.pair_contacts.get(pair, 0) + 1
+            for car in pair:
+                self._collisions[car] += 1
+        self._touching_pairs = set(touching)

@@ -53,13 +53,19 @@ class EgoVehicle(Vehicle):
         lane_width: float,
         model: VehicleModel,
         state: VehicleState,
+        car: int = 0,
+        touching: set[tuple[int, int]] | None = None,
     ) -> None:
+        """``car``: its number in a race of several; ``touching``: where the pairs of
+        racing cars in contact this physics step are put (the backend counts them)."""
         self._road_track = road_track
         self._lane_width = lane_width
         self._hint = 0
         super().__init__(road, [state.x, state.y], state.yaw, state.speed)
         self.model = model
         self.state = state
+        self.car = car
+        self.touching = touching if touching is not None else set()
         self.controls = (0.0, 0.0, 0.0)
         self.off_road = False
 
@@ -87,6 +93,19 @@ class EgoVehicle(Vehicle):
 
     def act(self, action: dict | str | None = None) -> None:
         """The backend sets ``controls``; highway-env's act() has nothing to add."""
+
+    def handle_collisions(self, other: Any, dt: float = 0) -> None:
+        """highway-env's contact with traffic; with another racing car, its collision
+        response (both pushed apart) and the pair put in ``touching`` instead of the
+        ``crashed`` flags, which count contacts with traffic."""
+        if not isinstance(other, EgoVehicle):
+            super().handle_collisions(other, dt)
+            return
+        intersecting, will_intersect, transition = self._is_colliding(other, dt)
+        if will_intersect:
+            self.impact, other.impact = transition / 2, -transition / 2
+        if intersecting:
+            self.touching.add((min(self.car, other.car), max(self.car, other.car)))
 
     impact: Any
     """highway-env's collision response (a displacement), set by its Road."""
@@ -132,25 +151,37 @@ class LappingIDMVehicle(IDMVehicle):
 class HighwayBackend(BackendBase):
     """A scenario on a highway-env road with IDM opponents."""
 
-    def __init__(self, scenario: Scenario, gui: bool = False) -> None:
+    def __init__(self, scenario: Scenario, gui: bool = False, cars: int = 1) -> None:
+        """``cars``: racing cars on the grid (car 0 is the ego; :class:`RaceBackend`)."""
         if gui:
             raise InputError("the highway backend has no GUI (--gui is for SUMO scenarios)")
         self.road_def = build_road(scenario.track)
         self.road_track = track_from_road(self.road_def)
-        super().__init__(scenario, self.road_track.track, self.road_def.lane_count)
+        super().__init__(scenario, self.road_track.track, self.road_def.lane_count, cars)
         self.road: Road | None = None
-        self.ego_vehicle: EgoVehicle | None = None
+        self.ego_vehicles: list[EgoVehicle] = []
+        self._racing: list[bool] = []
+        self._touching: set[tuple[int, int]] = set()
         self._opponents: list[LappingIDMVehicle] = []
+
+    @property
+    def ego_vehicle(self) -> EgoVehicle | None:
+        """Car 0, the ego (None before the first reset)."""
+        return self.ego_vehicles[0] if self.ego_vehicles else None
 
     def reset(self, rng: np.random.Generator) -> None:
         road = Road(network=self.road_def.network, np_random=rng, record_history=False)
-        state = self.start_state()
-        ego = EgoVehicle(road, self.road_track, self.road_def.lane_width, self.model, state)
-        road.vehicles.append(ego)
+        width, touching = self.road_def.lane_width, self._touching
+        self.ego_vehicles = [
+            EgoVehicle(road, self.road_track, width, self.model, self.start_state(k), k, touching)
+            for k in range(self.cars)
+        ]
+        road.vehicles.extend(self.ego_vehicles)
+        self._racing = [True] * self.cars
         count = self.scenario.opponents.count
         self._opponents = [self._place_opponent(road, rng, k) for k in range(count)]
         road.vehicles.extend(self._opponents)
-        self.road, self.ego_vehicle = road, ego
+        self.road = road
         self.reset_contacts()
 
     def _place_opponent(self, road: Road, rng: np.random.Generator, k: int) -> LappingIDMVehicle:
@@ -165,31 +196,56 @@ class HighwayBackend(BackendBase):
         vehicle.target_speed = speed
         return vehicle
 
-    def _running(self) -> tuple[Road, EgoVehicle]:
-        """The road and the ego between reset and close."""
-        if self.road is None or self.ego_vehicle is None:
+    def _running(self) -> Road:
+        """The road between reset and close."""
+        if self.road is None:
             raise RuntimeError("reset the backend before stepping or reading it")
-        return self.road, self.ego_vehicle
+        return self.road
 
     def step(self, steer: float, accel: float, brake: float, off_road: bool = False) -> None:
-        road, ego = self._running()
-        ego.controls = (steer, accel, brake)
-        ego.off_road = off_road
+        self.step_cars([(steer, accel, brake)], [off_road])
+
+    def step_cars(self, controls: list[tuple[float, float, float]], off_road: list[bool]) -> None:
+        """One policy step; ``controls`` and ``off_road`` for every car, 0 first (a
+        retired car's are ignored)."""
+        road = self._running()
+        for ego, control, off in zip(self.ego_vehicles, controls, off_road, strict=True):
+            ego.controls, ego.off_road = control, off
         for _ in range(self.substeps):
             road.act()
+            self._touching.clear()
             road.step(self.sim_dt)
             # highway-env stops crashed vehicles for good; TORCS cars drive on with
             # damage. Count each contact once, then let traffic flow again.
-            self.count_contact(ego.crashed)
+            for ego in self.ego_vehicles:
+                self.count_contact(ego.crashed, ego.car)
+            self.count_pair_contacts(self._touching)
             for vehicle in road.vehicles:
                 vehicle.crashed = False
 
     def ego(self) -> EgoReading:
-        return ego_reading(self._running()[1].state)
+        return self.car(0)
+
+    def car(self, k: int) -> EgoReading:
+        self._running()
+        return ego_reading(self.ego_vehicles[k].state)
 
     def opponents(self) -> list[tuple[float, float]]:
-        return [(float(v.position[0]), float(v.position[1])) for v in self._opponents]
+        return self.opponents_of(0)
+
+    def opponents_of(self, k: int) -> list[tuple[float, float]]:
+        others: list[Vehicle] = [
+            ego for ego, racing in zip(self.ego_vehicles, self._racing, strict=True)
+            if racing and ego.car != k
+        ]  # fmt: skip
+        return [(float(v.position[0]), float(v.position[1])) for v in [*self._opponents, *others]]
+
+    def retire(self, k: int) -> None:
+        road = self._running()
+        if self._racing[k]:
+            self._racing[k] = False
+            road.vehicles.remove(self.ego_vehicles[k])
 
     def close(self) -> None:
         self.road = None
-        self.ego_vehicle = None
+        self.ego_vehicles = []

@@ -31,7 +31,7 @@ from traci.constants import VAR_ANGLE, VAR_POSITION
 
 from lkbench.backends.base import BackendBase, EgoReading, ego_reading
 from lkbench.backends.sumo_network import build_network, sumo_binary, track_from_network
-from lkbench.core.errors import require_display
+from lkbench.core.errors import InputError, require_display
 from lkbench.world.dynamics import VehicleState
 from lkbench.world.spec import Scenario
 
@@ -55,7 +55,12 @@ load takes milliseconds, a start much longer); it is closed at exit."""
 class SumoBackend(BackendBase):
     """A scenario on a SUMO network with SUMO opponents."""
 
-    def __init__(self, scenario: Scenario, gui: bool = False) -> None:
+    def __init__(self, scenario: Scenario, gui: bool = False, cars: int = 1) -> None:
+        if cars != 1:
+            raise InputError(
+                f"{scenario.name}: several racing cars ({cars}) run on the highway backend "
+                "only for now; a SUMO scenario races one"
+            )
         if gui:
             require_display("sumo-gui (--gui, render_mode='human')")
         self.network = build_network(scenario)

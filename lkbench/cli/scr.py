@@ -13,8 +13,19 @@ from lkbench.cli.common import NoisyOption, ScenarioArg, TerminationOption, user
 def scr_server(
     scenario: ScenarioArg,
     port: Annotated[
-        int, typer.Option(min=0, max=65535, help="UDP port (SCR's first car: 3001; 0: any).")
+        int,
+        typer.Option(min=0, max=65535, help="UDP port of car 0 (SCR's first car: 3001; 0: any)."),
     ] = 3001,
+    cars: Annotated[
+        int,
+        typer.Option(
+            min=1,
+            max=10,
+            help="Cars in one race, one client each on consecutive ports from --port "
+            "(TORCS: 3001-3010); each sees the others in its opponents and racePos. "
+            "highway-env scenarios.",
+        ),
+    ] = 1,
     host: Annotated[
         str, typer.Option(help="Address to bind (0.0.0.0 serves other machines too).")
     ] = "127.0.0.1",
@@ -66,11 +77,13 @@ def scr_server(
     """Serve SCENARIO over the SCR championship's UDP protocol, so that TORCS-era
     clients (snakeoil, gym_torcs, the C++ and Java kits) drive it unchanged.
 
-    One car per server; run servers on consecutive ports for several cars (independent
-    races). docs/scr-server.md documents the protocol subset, the fixed fields and how
-    TORCS's 20 ms ticks map to lkbench's steps. Ctrl-C sends ***shutdown*** to a racing
-    client and exits 130. In lockstep the server and its client never run at once: on
-    one core (taskset -c 0 for both) they go fastest.
+    --cars N races N cars on one track, as TORCS's SCR races do: the race starts when
+    every car's client has identified, steps (lockstep) when every car has acted, and
+    restarts for all when any car's episode ends or any client sends meta 1; a client
+    silent for --timeout leaves the race. docs/scr-server.md documents the protocol
+    subset, the fixed fields and how TORCS's 20 ms ticks map to lkbench's steps. Ctrl-C
+    sends ***shutdown*** to racing clients and exits 130. In lockstep the server and
+    its client never run at once: on one core (taskset -c 0 for both) they go fastest.
     """
     import logging
 
@@ -82,6 +95,7 @@ def scr_server(
             scenario=scenario,
             host=host,
             port=port,
+            cars=cars,
             termination=termination,
             max_steps=max_steps,
             episodes=episodes,
@@ -94,8 +108,8 @@ def scr_server(
             countdown_s=countdown,
         )
         server = SCRServer(config)
-    where = "{}:{}".format(*server.address)
-    mode = "realtime" if realtime else "lockstep"
+    where = server.where
+    mode = ("realtime" if realtime else "lockstep") + (f", {cars} cars" if cars > 1 else "")
     print(
         f"scr-server: {scenario} on udp://{where} ({mode}); waiting for SCR(init ...)",
         file=sys.stderr,

@@ -62,6 +62,7 @@ def state_of(fields: dict[str, tuple[float, ...]]) -> SCRState:
         gear=int(one["gear"]),
         rpm=one["rpm"],
         wheelSpinVel=np.asarray(fields["wheelSpinVel"]),
+        racePos=int(one["racePos"]),
     )
 
 

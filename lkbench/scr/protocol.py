@@ -62,7 +62,7 @@ STATE_FIELDS = (
 #: (TORCS's default 94 l), first place (one car per server), the car's body height at
 #: rest (about TORCS's 0.34 m: the roads are flat), and focus sensors unavailable (-1:
 #: what SCR sends when focus is not requested or out of range).
-FIXED_FIELDS: dict[str, float] = {"fuel": 94.0, "racePos": 1.0, "z": 0.34}
+FIXED_FIELDS: dict[str, float] = {"fuel": 94.0, "z": 0.34}
 #: The five focus sensors: SCR answers -1 when focus is not asked for.
 FIXED_FOCUS = (-1.0,) * 5
 #: The action fields lkbench uses, one value each, and their ranges.
@@ -216,7 +216,7 @@ def state_values(state: SCRState) -> dict[str, tuple[float, ...]]:
         "gear": (float(state.gear),),
         "lastLapTime": (state.lastLapTime,),
         "opponents": tuple(state.opponents.tolist()),
-        "racePos": (FIXED_FIELDS["racePos"],),
+        "racePos": (float(state.racePos),),
         "rpm": (state.rpm,),
         "speedX": (state.speedX,),
         "speedY": (state.speedY,),

@@ -39,10 +39,11 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import select
 import socket
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -60,7 +61,7 @@ from lkbench.scr.protocol import (
     parse_action,
     parse_init,
 )
-from lkbench.task.env import LaneKeepingEnv
+from lkbench.task.race import MAX_CARS, RaceEnv, agent_name
 from lkbench.task.sensors import SCRState
 from lkbench.task.termination import termination as termination_scheme
 from lkbench.world.spec import DEFAULT_BEAMS_DEG
@@ -96,6 +97,8 @@ class ServerConfig:
     """Silence (seconds) after which a racing client counts as gone."""
     seed: int = 0
     """Episode k is reset with seed + k: the same client sees the same races."""
+    cars: int = 1
+    """Cars racing on the track, one client each on consecutive ports from ``port``."""
     client_id: str | None = None
     """The id a client must identify with; None: any that starts with SCR (TORCS)."""
     countdown_s: float = 1.0
@@ -108,6 +111,10 @@ class ServerConfig:
     clients that run their own termination checks)."""
 
     def __post_init__(self) -> None:
+        if not 1 <= self.cars <= MAX_CARS:
+            raise InputError(f"cars: 1 to {MAX_CARS} (TORCS's SCR races), not {self.cars}")
+        if self.port and self.port + self.cars - 1 > 65535:
+            raise InputError(f"ports {self.port} to {self.port + self.cars - 1}: past 65535")
         if not 0.0 <= self.countdown_s <= 10.0:
             raise InputError(f"countdown: 0 to 10 seconds, not {self.countdown_s}")
         if self.episode_ends not in EPISODE_ENDS:
@@ -140,71 +147,132 @@ def countdown_times(countdown_s: float, period: float) -> list[float]:
     return [round(first + k * period, 6) for k in range(count)]
 
 
+def _where(address: Address | None) -> str:
+    return "nobody" if address is None else f"{address[0]}:{address[1]}"
+
+
+@dataclass(eq=False)
+class Seat:
+    """One car of the race: its port, its client and where its exchange stands."""
+
+    car: int
+    socket: socket.socket
+    client: Address | None = None
+    beams: tuple[float, ...] = DEFAULT_BEAMS_DEG
+    held: list[SCRState] = field(default_factory=list)
+    """The countdown's states still to send (the race's first state last)."""
+    state: SCRState | None = None
+    """The state the client was last sent."""
+    action: Action | None = None
+    """Lockstep: its action for ``state``, waiting for the other cars' ones."""
+    last_action: Action = field(default_factory=Action)
+    heard: float = 0.0
+    racing: bool = False
+
+    @property
+    def agent(self) -> str:
+        return agent_name(self.car)
+
+    def send(self, message: bytes) -> None:
+        if self.client is None:
+            return
+        try:
+            self.socket.sendto(message, self.client)
+        except OSError as err:
+            log.warning("car %d: send to %s:%d failed: %s", self.car, *self.client, err)
+
+
 class SCRServer:
-    """Serve one scenario to one client at a time; :meth:`serve` runs the races."""
+    """Serve one scenario to ``cars`` clients, one port each, racing on one track;
+    :meth:`serve` runs the races."""
 
     def __init__(self, config: ServerConfig) -> None:
         """Check the scenario and the scheme (a bad one fails here, before any client
-        comes), bind, then warm up behind the socket; InputError if either fails."""
+        comes), bind every car's port, then warm up behind the sockets; InputError if
+        any of it fails."""
         self.config = config
         self._scenario = scenario_io.load(config.scenario)
         termination_scheme(config.termination)
-        self._env: LaneKeepingEnv | None = None
+        if config.cars > 1 and self._scenario.backend != "highway":
+            raise InputError(
+                f"{self._scenario.name}: --cars {config.cars} races on highway-env "
+                f"scenarios only for now (this one is {self._scenario.backend}'s)"
+            )
+        self._env: RaceEnv | None = None
         # Bound first: a client started with the server is identified from the first
         # moment (its first state waits for the warm-up).
-        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        try:
-            self._socket.bind((config.host, config.port))
-        except OSError as err:
-            self._socket.close()
-            raise InputError(
-                f"cannot listen on udp://{config.host}:{config.port}: {err.strerror or err}"
-            ) from None
+        self.seats = [Seat(k, self._bind(k)) for k in range(config.cars)]
         # The warm-up, in the background: building the env and its first reset load the
         # ray-casting kernel and start the simulator (one to four seconds), which a
         # client waiting for ***identified*** would take for a lost server.
         self._warm_error: BaseException | None = None
         self._warming = threading.Thread(target=self._warm_up, name="scr-warm-up", daemon=True)
         self._warming.start()
-        self._client: Address | None = None
         self.stopped = False
         self.ends: list[EpisodeEnd] = []
 
+    def _bind(self, car: int) -> socket.socket:
+        """Car ``car``'s socket on the port after car ``car - 1``'s (any port for 0)."""
+        port = self.config.port + car if self.config.port else 0
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            sock.bind((self.config.host, port))
+        except OSError as err:
+            sock.close()
+            for seat in getattr(self, "seats", []):
+                seat.socket.close()
+            raise InputError(
+                f"cannot listen on udp://{self.config.host}:{port}: {err.strerror or err}"
+            ) from None
+        sock.setblocking(False)
+        return sock
+
     def _warm_up(self) -> None:
         try:
-            self._build_env(DEFAULT_BEAMS_DEG).reset(seed=self.config.seed)
+            self._build_env().reset(seed=self.config.seed)
         except BaseException as err:  # handed to the first use of the env
             self._warm_error = err
 
     @property
     def address(self) -> Address:
-        """Where the server listens (the real port when asked for port 0)."""
-        return self._socket.getsockname()
+        """Where car 0's client connects (the real port when asked for port 0)."""
+        return self.seats[0].socket.getsockname()
+
+    @property
+    def addresses(self) -> list[Address]:
+        """Where each car's client connects, car 0 first."""
+        return [seat.socket.getsockname() for seat in self.seats]
+
+    @property
+    def where(self) -> str:
+        """``host:port`` of car 0, then the other cars' ports: ``127.0.0.1:3001,3002``."""
+        host = self.address[0]
+        return f"{host}:" + ",".join(str(port) for _, port in self.addresses)
 
     def serve(self) -> list[EpisodeEnd]:
-        """Run episodes until ``config.episodes`` are done or :attr:`stopped` is set."""
+        """Run races until ``config.episodes`` are done or :attr:`stopped` is set."""
         while not self.stopped:
-            identified = self._await_identification()
-            if identified is None:
+            if not self._await_identifications():
                 break
-            self._client, beams = identified
-            end = self._race(beams, episode=len(self.ends))
+            end = self._race(episode=len(self.ends))
             self.ends.append(end)
             last = self.stopped or 0 < self.config.episodes <= len(self.ends)
             log.info("episode %d ended: %s after %d steps", end.episode, end.cause, end.steps)
-            if end.cause != "timeout":
-                self._send(SHUTDOWN if last else RESTART)
-            self._client = None
+            for seat in self.seats:
+                if seat.racing:  # a client that vanished is sent nothing
+                    seat.send(SHUTDOWN if last else RESTART)
+                seat.client, seat.racing = None, False
             if last:
                 break
         return self.ends
 
     def close(self) -> None:
-        """Tell a racing client the race is over; release the socket and the simulator."""
-        if self._client is not None:
-            self._send(SHUTDOWN)
-            self._client = None
-        self._socket.close()
+        """Tell racing clients the race is over; release the sockets and the simulator."""
+        for seat in self.seats:
+            if seat.client is not None:
+                seat.send(SHUTDOWN)
+                seat.client = None
+            seat.socket.close()
         self._warming.join()
         if self._env is not None:
             self._env.close()
@@ -212,22 +280,37 @@ class SCRServer:
 
     # --- receiving ------------------------------------------------------------------
 
-    def _receive(self, timeout_s: float) -> tuple[bytes, Address] | None:
-        self._socket.settimeout(max(1e-4, timeout_s))
+    def _receive(self, seats: list[Seat], timeout_s: float) -> tuple[Seat, bytes, Address] | None:
+        """The first datagram that arrives on one of these seats' ports, within the
+        timeout (None: nothing came)."""
         try:
-            return self._socket.recvfrom(_RECEIVE_BYTES)
-        except TimeoutError:
-            return None
-        except OSError as err:  # e.g. an ICMP error for an earlier datagram
+            ready, _, _ = select.select([s.socket for s in seats], [], [], max(1e-4, timeout_s))
+        except (OSError, ValueError) as err:  # a socket closed under us
             log.warning("receive failed: %s", err)
             return None
+        for seat in seats:
+            if seat.socket in ready:
+                try:
+                    datagram, sender = seat.socket.recvfrom(_RECEIVE_BYTES)
+                except BlockingIOError:
+                    continue
+                except OSError as err:  # e.g. an ICMP error for an earlier datagram
+                    log.warning("receive failed: %s", err)
+                    continue
+                return seat, datagram, sender
+        return None
 
-    def _await_identification(self) -> tuple[Address, tuple[float, ...]] | None:
-        while not self.stopped:
-            received = self._receive(_POLL_S)
+    def _await_identifications(self) -> bool:
+        """Every car's client identified (TORCS starts a race once all its cars are
+        there); False when stopped first."""
+        while not self.stopped and any(seat.client is None for seat in self.seats):
+            received = self._receive(self.seats, _POLL_S)
             if received is None:
                 continue
-            datagram, sender = received
+            seat, datagram, sender = received
+            if seat.client is not None and sender != seat.client:
+                log.warning("%s:%d: refused: %s has car %d", *sender, _where(seat.client), seat.car)
+                continue
             try:
                 identification = parse_init(decode(datagram), self.config.client_id)
             except ProtocolError as err:
@@ -240,92 +323,114 @@ class SCRServer:
                     self.config.client_id or "SCR...",
                 )
                 continue
-            log.info("%s:%d identified as %s", *sender, identification.client_id)
-            self._socket.sendto(IDENTIFIED, sender)
-            return sender, identification.beams
-        return None
+            if seat.client is None:
+                log.info("%s:%d identified as %s", *sender, identification.client_id)
+            seat.client, seat.beams = sender, identification.beams
+            seat.socket.sendto(IDENTIFIED, sender)
+        return not self.stopped
 
     # --- racing ---------------------------------------------------------------------
 
-    def _race(self, beams: tuple[float, ...], episode: int) -> EpisodeEnd:
-        """One episode with the identified client: the countdown, then the race."""
-        env = self._env_for(beams)
-        _obs, info = env.reset(seed=self.config.seed + episode)
+    def _race(self, episode: int) -> EpisodeEnd:
+        """One episode with every identified client: the countdown, then the race."""
+        env = self._env_for([seat.beams for seat in self.seats])
+        _obs, infos = env.reset(seed=self.config.seed + episode)
         period = env.scenario.episode.policy_dt
-        held = [
-            dataclasses.replace(info["scr"], curLapTime=t)
-            for t in countdown_times(self.config.countdown_s, period)
-        ]
-        held.append(info["scr"])  # the race's first state
-        state: SCRState = held.pop(0)
-        self._send(format_state(state))
-        last_action = Action()
+        times = countdown_times(self.config.countdown_s, period)
+        now = time.monotonic()
+        for seat in self.seats:
+            start = infos[seat.agent]["scr"]
+            seat.held = [dataclasses.replace(start, curLapTime=t) for t in times] + [start]
+            seat.state = seat.held.pop(0)
+            seat.action, seat.last_action = None, Action()
+            seat.heard, seat.racing = now, True
+            seat.send(format_state(seat.state))
         steps = 0
-        heard = time.monotonic()
-        tick = heard + period
+        tick = now + period
         while not self.stopped:
+            racing = [seat for seat in self.seats if seat.racing]
             now = time.monotonic()
             if self.config.realtime and now >= tick:  # SCR: a late client's action repeats
                 tick += period
-                if held:  # the countdown: the car stands, the clock runs
-                    state = held.pop(0)
-                    self._send(format_state(state))
+                if any(seat.held for seat in racing):  # the countdown: the cars stand
+                    for seat in racing:
+                        self._send_held(seat)
                     continue
-                ended, state = self._step(env, last_action)
+                ended = self._step(env, racing, [seat.last_action for seat in racing])
                 steps += 1
                 if ended:
-                    self._await_next_message()
+                    self._await_next_messages()
                     return EpisodeEnd(episode, ended, steps)
                 continue
-            if now - heard >= self.config.timeout_s:
-                log.warning("client silent for %.1f s: episode ended", self.config.timeout_s)
+            for seat in racing:
+                if now - seat.heard >= self.config.timeout_s:
+                    log.warning(
+                        "car %d: client silent for %.1f s: it left the race",
+                        seat.car,
+                        self.config.timeout_s,
+                    )
+                    seat.racing = False
+                    env.leave(seat.agent)
+            racing = [seat for seat in racing if seat.racing]
+            if not racing:
                 return EpisodeEnd(episode, "timeout", steps)
-            wait = heard + self.config.timeout_s - now
+            wait = min(seat.heard for seat in racing) + self.config.timeout_s - now
             if self.config.realtime:
                 wait = min(wait, tick - now)
-            received = self._receive(wait)
+            received = self._receive(racing, wait)
             if received is None:
                 continue
-            datagram, sender = received
-            if sender != self._client:
-                racing = self._client or ("nobody", 0)
-                log.warning("%s:%d: refused: %s:%d is racing", *sender, *racing)
+            seat, datagram, sender = received
+            if sender != seat.client:
+                log.warning("%s:%d: refused: %s is racing", *sender, _where(seat.client))
                 continue
-            heard = time.monotonic()
-            action = self._action_of(datagram, state)
+            seat.heard = time.monotonic()
+            action = self._action_of(seat, datagram)
             if action is None:
                 continue
             if action.meta:
                 return EpisodeEnd(episode, "meta", steps)
             if self.config.realtime:
-                last_action = action
+                seat.last_action = action
                 continue
-            if held:  # the countdown: the car stands, the clock runs
-                state = held.pop(0)
-                self._send(format_state(state))
+            if seat.held:  # the countdown: the car stands, the clock runs
+                self._send_held(seat)
                 continue
-            ended, state = self._step(env, action)
+            seat.action = action
+            if any(other.action is None for other in racing):
+                continue  # lockstep: the race steps when every car has acted
+            ended = self._step(env, racing, [other.action or Action() for other in racing])
             steps += 1
+            for other in racing:
+                other.action = None
             if ended:
-                self._await_next_message()
+                self._await_next_messages()
                 return EpisodeEnd(episode, ended, steps)
         return EpisodeEnd(episode, "stopped", steps)
 
-    def _await_next_message(self) -> None:
-        """After the state that ended the episode, the client's next message (its
-        action for that state, or its own ``meta 1``): ``***restart***`` then comes with
-        that exchange, as TORCS's does, and the client's own termination checks have run
-        on the state that caused the end. A client silent for the timeout: nothing."""
+    @staticmethod
+    def _send_held(seat: Seat) -> None:
+        """The car's next countdown state, if it has one left."""
+        if seat.held:
+            seat.state = seat.held.pop(0)
+            seat.send(format_state(seat.state))
+
+    def _await_next_messages(self) -> None:
+        """After the state that ended the episode, each racing client's next message
+        (its action for that state, or its own ``meta 1``): ``***restart***`` then comes
+        with that exchange, as TORCS's does, and the clients' own termination checks have
+        run on the state that caused the end. A client silent for the timeout: nothing."""
         deadline = time.monotonic() + self.config.timeout_s
-        while not self.stopped:
+        waiting = [seat for seat in self.seats if seat.racing]
+        while waiting and not self.stopped:
             left = deadline - time.monotonic()
             if left <= 0.0:
                 return
-            received = self._receive(left)
-            if received is not None and received[1] == self._client:
-                return
+            received = self._receive(waiting, left)
+            if received is not None and received[2] == received[0].client:
+                waiting.remove(received[0])
 
-    def _action_of(self, datagram: bytes, state: SCRState) -> Action | None:
+    def _action_of(self, seat: Seat, datagram: bytes) -> Action | None:
         """The client's action, or None after logging why not (a bad message: the state
         is sent again, a lockstep client waits for one). An identification is answered
         with ``***identified***`` alone: its first answer may have been late, and a
@@ -333,60 +438,62 @@ class SCRServer:
         try:
             text = decode(datagram)
             if parse_init(text, self.config.client_id) is not None:
-                self._send(IDENTIFIED)
+                seat.send(IDENTIFIED)
                 return None
             action = parse_action(text)
         except ProtocolError as err:
             log.warning("ignored a message: %s", err)
-            if not self.config.realtime:
-                self._send(format_state(state))
+            if not self.config.realtime and seat.state is not None:
+                seat.send(format_state(seat.state))
             return None
         if action.clipped:
             log.warning("clipped %s into their ranges", ", ".join(action.clipped))
         return action
 
-    def _step(self, env: LaneKeepingEnv, action: Action) -> tuple[str | None, SCRState]:
-        """Step the env and send the state, the last one of an episode too (TORCS sends
-        every state: a client's own checks must see the car horizontal or off the
-        track); the episode's end cause, None while it goes on (in ``client`` mode the
-        scheme's ends are the client's to see, and only the step limit ends it)."""
-        controls = np.array([action.steer, action.accel, action.brake], dtype=np.float32)
-        _obs, _reward, terminated, truncated, info = env.step(controls)
-        state = info["scr"]
-        self._send(format_state(state))
-        if truncated or (terminated and self.config.episode_ends == "server"):
-            return info["termination"], state
-        return None, state
+    def _step(self, env: RaceEnv, racing: list[Seat], actions: list[Action]) -> str | None:
+        """Step the race and send every car its state, the last one of an episode too
+        (TORCS sends every state: a client's own checks must see the car horizontal or
+        off the track); the episode's end cause, None while it goes on (any car's end
+        ends the race for all, as a TORCS race restarts for all; in ``client`` mode the
+        scheme's ends are the clients' to see, and only the step limit ends it)."""
+        controls = {
+            seat.agent: np.array([a.steer, a.accel, a.brake], dtype=np.float32)
+            for seat, a in zip(racing, actions, strict=True)
+        }
+        _obs, _rewards, terminations, truncations, infos = env.step(controls)
+        for seat in racing:
+            seat.state = infos[seat.agent]["scr"]
+            seat.send(format_state(seat.state))
+        server_ends = self.config.episode_ends == "server"
+        for seat in racing:
+            if truncations[seat.agent] or (terminations[seat.agent] and server_ends):
+                return infos[seat.agent]["termination"]
+        return None
 
-    def _send(self, message: bytes) -> None:
-        if self._client is None:
-            return
-        try:
-            self._socket.sendto(message, self._client)
-        except OSError as err:
-            log.warning("send to %s:%d failed: %s", *self._client, err)
-
-    def _env_for(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
+    def _env_for(self, beams: list[tuple[float, ...]]) -> RaceEnv:
         """The env the warm-up built (waiting for it, and raising what it raised); a
-        client's own beam angles only change its adapter, so that the first state
+        client's own beam angles only change its car's adapter, so that the first state
         follows the identification at once."""
         self._warming.join()
         if self._warm_error is not None:
             raise self._warm_error
-        env = self._build_env(beams)
-        if env.adapter.beams_deg != beams:
-            env.set_beams(beams)
+        env = self._build_env()
+        for car, angles in enumerate(beams):
+            if env.adapters[car].beams_deg != angles:
+                env.set_beams(car, angles)
         return env
 
-    def _build_env(self, beams: tuple[float, ...]) -> LaneKeepingEnv:
-        """The env, built once."""
+    def _build_env(self) -> RaceEnv:
+        """The race, built once."""
         if self._env is None:
             client_ends = self.config.episode_ends == "client"
-            self._env = LaneKeepingEnv(
+            self._env = RaceEnv(
                 self._scenario,
+                cars=self.config.cars,
                 termination=self.config.termination,
                 max_steps=self.config.max_steps or (UNLIMITED_STEPS if client_ends else None),
                 noisy=self.config.noisy,
-                beams_deg=beams,
+                beams_deg=DEFAULT_BEAMS_DEG,
+                leave_on_end=not client_ends,
             )
         return self._env

@@ -106,7 +106,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             self.features.low, self.features.high, dtype=np.float32
         )
         self._steps = 0
-        self._warned_clip = False
+        self._clip = ActionClipper()
         self.state: SCRState | None = None
         self._renderer: TopDownRenderer | None = None
         self._window: Any = None
@@ -154,7 +154,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         return self.state
 
     def _step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        steer, accel, brake = self._inside_the_action_space(_controls(action, self._steps))
+        steer, accel, brake = self._clip(action, self._steps)
         self.backend.step(steer, accel, brake, abs(self._current().trackPos) > 1.0)
         self._steps += 1
         state = self.adapter.read(
@@ -164,31 +164,11 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             float(self.backend.collisions),
         )
         self.state = state
-        reward = self.reward_fn(state, action)
-        cause = self.termination.cause(state, self._steps)
-        terminated = cause is not None
-        if terminated and self.reward_fn.ending is not None:
-            reward = self.reward_fn.ending
-        elif cause == OUT_OF_TRACK:
-            reward = self.termination.out_of_track_reward
-        truncated = not terminated and self._steps >= self.max_steps
-        if truncated:
-            cause = TIME_LIMIT
+        reward, terminated, truncated, cause = step_outcome(
+            state, action, self._steps, self.max_steps, self.reward_fn, self.termination
+        )
         info = {"scr": state, "termination": cause}
-        return self.features.encode(state), float(reward), terminated, truncated, info
-
-    def _inside_the_action_space(self, controls: tuple[float, float, float]):
-        """Clip an action outside Box([-1, 0, 0], [1, 1, 1]) into it, with one warning
-        per env (SCR's server clips too; a warning every step would drown a log)."""
-        clipped = tuple(min(max(v, lo), hi) for v, (lo, hi) in zip(controls, _BOUNDS, strict=True))
-        if clipped != controls and not self._warned_clip:
-            self._warned_clip = True
-            warnings.warn(
-                f"action {list(controls)} is outside the action space "
-                f"[{ACTION_LOW.tolist()}, {ACTION_HIGH.tolist()}]; clipped (warned once)",
-                stacklevel=3,
-            )
-        return clipped
+        return self.features.encode(state), reward, terminated, truncated, info
 
     def render(self) -> np.ndarray | None:
         """The current frame (``rgb_array``), or draw it in the window (``human``)."""
@@ -223,6 +203,53 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
 
             plt.close(self._window.figure)
             self._window = None
+
+
+class ActionClipper:
+    """Clips an action outside Box([-1, 0, 0], [1, 1, 1]) into it, with one warning per
+    env (SCR's server clips too; a warning every step would drown a log)."""
+
+    def __init__(self) -> None:
+        self.warned = False
+
+    def __call__(self, action: np.ndarray, step: int) -> tuple[float, float, float]:
+        """The action as three finite floats inside the space (ValueError: not three
+        finite numbers)."""
+        controls = _controls(action, step)
+        clipped = tuple(min(max(v, lo), hi) for v, (lo, hi) in zip(controls, _BOUNDS, strict=True))
+        if clipped != controls and not self.warned:
+            self.warned = True
+            warnings.warn(
+                f"action {list(controls)} is outside the action space "
+                f"[{ACTION_LOW.tolist()}, {ACTION_HIGH.tolist()}]; clipped (warned once)",
+                stacklevel=4,
+            )
+        return clipped
+
+
+def step_outcome(
+    state: SCRState,
+    action: np.ndarray,
+    steps: int,
+    max_steps: int,
+    reward_fn: Any,
+    termination: Any,
+) -> tuple[float, bool, bool, str | None]:
+    """A car's reward, whether its episode ended (terminated, truncated) and why,
+    after its ``steps``-th step: one rule for the single-car env and every car of a
+    race. An ending scheme's step gets the reward's ending value (or the scheme's
+    out-of-track reward); the step limit truncates an episode nothing else ended."""
+    reward = reward_fn(state, action)
+    cause = termination.cause(state, steps)
+    terminated = cause is not None
+    if terminated and reward_fn.ending is not None:
+        reward = reward_fn.ending
+    elif cause == OUT_OF_TRACK:
+        reward = termination.out_of_track_reward
+    truncated = not terminated and steps >= max_steps
+    if truncated:
+        cause = TIME_LIMIT
+    return float(reward), terminated, truncated, cause
 
 
 def _controls(action: np.ndarray, step: int) -> tuple[float, float, float]:

@@ -27,8 +27,9 @@ Names, units and signs follow the SCR championship manual (see ``shared/SCR.md``
 - ``wheelSpinVel``: the four wheels' spin velocities (rad/s) of the dynamic vehicle
   model (front, then rear; the two wheels of an axle are one in a single-track model);
   speed over wheel radius where the kinematic model has no wheel slip.
-- Not simulated, hence omitted: focus, fuel, racePos, z, speedZ (always 0 on flat
-  roads).
+- ``racePos``: the car's place in a race of several (:class:`lkbench.task.race.RaceEnv`),
+  by distance raced, 1 the leader; 1 when it races alone.
+- Not simulated, hence omitted: focus, fuel, z, speedZ (always 0 on flat roads).
 """
 
 from __future__ import annotations
@@ -86,6 +87,8 @@ class SCRState:
     """Signed curvature of the track at distFromStart (1/m, positive to the left)."""
     on_curve: bool = False
     """Whether distFromStart lies on a curve (the straight/curve label of the Track)."""
+    racePos: int = 1
+    """The car's place among the racing cars by distance raced (1: leading, or alone)."""
 
     def as_dict(self) -> dict[str, object]:
         return {name: _plain(getattr(self, name)) for name in self.__slots__}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import math
 import re
 import signal
 import socket
@@ -12,6 +13,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -581,4 +583,257 @@ def test_the_server_identifies_a_client_before_its_warm_up_has_finished(monkeypa
         assert sock.recv(65536).startswith(b"(angle")
     finally:
         release.set()
+        running.stop()
+
+
+# --- several cars on one track (--cars) ------------------------------------------------
+
+
+def _race_simple_drivers(ports: list[int]) -> list[list]:
+    """A SimpleDriver client on each port, each in its own thread, until shutdown."""
+    logs: list[list] = [[] for _ in ports]
+
+    def race(k: int) -> None:
+        driver = SimpleDriver()
+        with SCRClient(port=ports[k], beams_deg=SIMPLE_DRIVER_BEAMS_DEG) as client:
+            logs[k] = drive(client, lambda state: driver.act(None, state), keep_states=True)
+
+    threads = [threading.Thread(target=race, args=(k,), daemon=True) for k in range(len(ports))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=120)
+    return logs
+
+
+@pytest.mark.slow
+def test_three_simple_drivers_race_on_one_track():
+    """--cars 3: three clients on three ports, one race. Each client's states are the
+    race env's (the others in its opponent sectors; RaceEnv's tests check the bearings
+    against the cars' positions); racePos ranks the race distance (distRaced less the
+    grid place's distance behind car 0) at every step; contacts are damage, counted
+    once per contact of a pair; lockstep: every car saw every step."""
+    from lkbench.backends.base import GRID_GAP_M
+    from lkbench.task.race import RaceEnv
+
+    running = Running(scenario="racetrack", cars=3, countdown_s=0.0, max_steps=300, episodes=1)
+    try:
+        ports = [address[1] for address in running.server.addresses]
+        assert len(set(ports)) == 3
+        logs = _race_simple_drivers(ports)
+    finally:
+        running.stop()
+    assert [len(log) for log in logs] == [1, 1, 1]
+    episodes = [log[0] for log in logs]
+    assert all(e.end == "shutdown" and len(e.states) == 301 for e in episodes)
+    env = RaceEnv("racetrack", cars=3, beams_deg=SIMPLE_DRIVER_BEAMS_DEG)
+    _, infos = env.reset(seed=0)  # the server's first race
+    for k, episode in enumerate(episodes):
+        first = episode.states[0]
+        np.testing.assert_allclose(first.opponents, infos[f"car_{k}"]["scr"].opponents, atol=1e-3)
+        assert (first.opponents < 200.0).sum() >= 2  # the two other cars (and traffic)
+    for step in range(301):
+        states = [e.states[step] for e in episodes]
+        race = [s.distRaced - k * GRID_GAP_M for k, s in enumerate(states)]
+        order = sorted(range(3), key=lambda k: (-race[k], k))
+        assert [states[k].racePos for k in order] == [1, 2, 3]
+    damage = [e.states[-1].damage for e in episodes]
+    assert all(d == int(d) >= 0 for d in damage)
+    assert max(e.distance_raced for e in episodes) > 300.0  # they raced
+
+
+def test_cars_out_of_range_and_a_sumo_race_are_refused():
+    with pytest.raises(InputError, match="cars: 1 to 10"):
+        ServerConfig("racetrack", cars=0)
+    with pytest.raises(InputError, match="past 65535"):
+        ServerConfig("racetrack", port=65530, cars=8)
+    with pytest.raises(InputError, match="highway-env scenarios only"):
+        SCRServer(ServerConfig("sumo-oval", port=0, cars=2))
+
+
+# --- gym_torcs, emulated ---------------------------------------------------------------
+# gym_torcs's TorcsEnv and its snakeoil client, emulated from their published code
+# (ugo-nama-kun/gym_torcs: gym_torcs.py, snakeoil3_gym.py). What the emulation keeps is
+# what decides whether a training loop sees an episode's end: snakeoil's
+# get_servers_input parses a state, or on ***restart*** / ***shutdown*** closes its
+# socket and returns with its last state unchanged (then sends and reads nothing
+# more); TorcsEnv.step sends the action, reads the answer and ends the episode (done,
+# then meta 1) when the car is out of the track (track.min() < 0: SCR's -1
+# rangefinders), runs backwards (cos(angle) < 0) or, after 500 steps, makes less than
+# 5 km/h of progress; reset opens a new client (a new socket) that identifies again.
+
+
+class SnakeoilClient:
+    """snakeoil3_gym.Client, as far as the episode's end goes."""
+
+    def __init__(self, port: int) -> None:
+        self.so: socket.socket | None = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.so.settimeout(1.0)
+        self.port = port
+        self.S: dict[str, tuple[float, ...]] = {}
+        self.R = {"accel": 0.2, "brake": 0.0, "steer": 0.0, "meta": 0}
+        for _ in range(10):  # setup_connection: identify until answered
+            self.so.sendto(b"SCR(init)", ("127.0.0.1", port))
+            try:
+                if self.so.recv(65536) == IDENTIFIED:
+                    return
+            except TimeoutError:
+                continue
+        raise AssertionError("not identified")
+
+    def get_servers_input(self) -> None:
+        if self.so is None:
+            return
+        while True:
+            data = self.so.recv(65536)
+            if data == IDENTIFIED:
+                continue
+            if data in (RESTART, SHUTDOWN):
+                self.so.close()  # shutdown(): S keeps the last state
+                self.so = None
+                return
+            self.S = parse_fields(decode(data))
+            return
+
+    def respond_to_server(self) -> None:
+        if self.so is None:
+            return
+        r = self.R
+        message = f"(accel {r['accel']})(brake {r['brake']})(steer {r['steer']})(meta {r['meta']})"
+        self.so.sendto(message.encode(), ("127.0.0.1", self.port))
+
+
+@dataclass
+class TorcsEnv:
+    """gym_torcs.TorcsEnv's step and reset (its launching of TORCS left out)."""
+
+    port: int
+    terminal_judge_start: int = 500
+    termination_limit_progress: float = 5.0
+    client: SnakeoilClient | None = None
+    time_step: int = 0
+    seen: list[dict] = field(default_factory=list)
+
+    def reset(self) -> dict:
+        if self.client is not None:  # not the first reset: meta 1 ends the episode
+            self.client.R["meta"] = 1
+            self.client.respond_to_server()
+        self.time_step = 0
+        self.client = SnakeoilClient(self.port)
+        self.client.get_servers_input()
+        self.seen = [self.client.S]
+        return self.client.S
+
+    def step(self, steer: float) -> tuple[dict, bool]:
+        client = self.client
+        assert client is not None
+        client.R["steer"] = steer
+        client.respond_to_server()
+        client.get_servers_input()
+        obs = client.S
+        self.seen.append(obs)
+        progress = obs["speedX"][0] * math.cos(obs["angle"][0])
+        done = False
+        if min(obs["track"]) < 0:
+            done = True
+        slow = progress < self.termination_limit_progress
+        if self.terminal_judge_start < self.time_step and slow:
+            done = True
+        if math.cos(obs["angle"][0]) < 0:
+            done = True
+        if done:
+            client.R["meta"] = 1
+            client.respond_to_server()
+        self.time_step += 1
+        return obs, done
+
+
+def _keep_lane(env: TorcsEnv) -> float:
+    """snakeoil's example driver's steering: the angle to the road, less the offset."""
+    state = env.client.S if env.client is not None else {}
+    return state["angle"][0] * 10 / math.pi - state["trackPos"][0] * 0.10
+
+
+def _fresh(state: dict) -> bool:
+    """A state at the start of an episode (the race's clock and distance at zero)."""
+    return state["distRaced"][0] == 0.0 and state["curLapTime"][0] <= 0.0
+
+
+@pytest.mark.slow
+def test_gym_torcs_sees_the_server_ending_an_episode_out_of_the_track():
+    """--termination out-of-track: the state that left the road comes, gym_torcs's own
+    check ends the episode on it (the step the server ended it), and its reset starts a
+    fresh episode."""
+    running = Running(scenario="racetrack", termination="out-of-track", countdown_s=0.0)
+    try:
+        env = TorcsEnv(running.port)
+        env.reset()
+        steps, done = 0, False
+        while not done and steps < 300:
+            obs, done = env.step(1.0)  # full left: off the road within seconds
+            steps += 1
+        assert done and min(obs["track"]) < 0
+        assert _fresh(env.reset())  # identified again: the server had ended episode 0
+        end = running.server.ends[0]
+        assert end.cause == "out-of-track" and end.steps == steps  # gym_torcs's step
+    finally:
+        running.stop()
+
+
+@pytest.mark.slow
+def test_gym_torcs_sees_a_backwards_car_the_server_ended():
+    """Scheme none ends an episode when the car turns horizontal on the road: the
+    state is sent, and gym_torcs's backwards check (cos(angle) < 0) fires on it or
+    on the step before."""
+    running = Running(scenario="racetrack", termination="none", countdown_s=0.0)
+    try:
+        env = TorcsEnv(running.port)
+        env.reset()
+        done, steps = False, 0
+        while not done and steps < 400:  # swerve hard left, then hard right: a spin
+            obs, done = env.step(1.0 if steps % 12 < 6 else -1.0)
+            steps += 1
+        assert done
+        assert abs(obs["angle"][0]) >= math.pi / 2 or min(obs["track"]) < 0
+        assert _fresh(env.reset())
+    finally:
+        running.stop()
+
+
+@pytest.mark.slow
+def test_with_client_ends_gym_torcs_s_own_limit_restarts_without_a_frozen_state():
+    """--episode-ends client (TORCS's behaviour toward SCR clients): the server never
+    ends an episode, so nothing is frozen; DDPG-Keras-Torcs's loop ends each after
+    its own step limit with reset() (meta 1), and the next starts fresh."""
+    running = Running(scenario="racetrack", episode_ends="client", countdown_s=0.0)
+    try:
+        env = TorcsEnv(running.port)
+        env.reset()
+        for _ in range(2):
+            for _ in range(100):
+                _, done = env.step(_keep_lane(env))
+                assert not done
+            times = [s["curLapTime"][0] for s in env.seen]
+            assert all(b > a for a, b in itertools.pairwise(times))  # none frozen
+            assert _fresh(env.reset())
+    finally:
+        running.stop()
+
+
+@pytest.mark.slow
+def test_a_server_step_limit_is_an_end_pristine_snakeoil_cannot_see():
+    """Why client mode exists: --max-steps in server mode sends the 100th state (no
+    check of gym_torcs fires on it), then ***restart*** to the next action, on which
+    snakeoil closes its socket and keeps its last state: gym_torcs steps on a frozen
+    state with done false. TORCS itself never ends a race on a step count."""
+    running = Running(scenario="racetrack", max_steps=100, countdown_s=0.0)
+    try:
+        env = TorcsEnv(running.port)
+        env.reset()
+        for _ in range(110):
+            _, done = env.step(_keep_lane(env))
+        assert not done and env.client is not None and env.client.so is None
+        assert env.seen[-1] is env.seen[-5]  # the same state, again and again
+        assert [e.cause for e in running.server.ends] == ["time-limit"]
+    finally:
         running.stop()
