@@ -22,6 +22,7 @@ import numpy as np
 from lxml import etree
 
 from lkbench.core.errors import InputError, Problem, ScenarioError
+from lkbench.core.paths import cache_root
 from lkbench.core.safexml import safe_parser
 from lkbench.world.segments import (
     Arc,
@@ -81,9 +82,8 @@ def sumo_binary(name: str) -> str:
 
 
 def cache_dir() -> Path:
-    """Where built networks are kept: $LKBENCH_CACHE or ~/.cache/lkbench/sumo."""
-    base = os.environ.get("LKBENCH_CACHE") or Path.home() / ".cache" / "lkbench"
-    path = Path(base) / "sumo"
+    """Where built networks are kept: $LKBENCH_CACHE or ~/.cache/lkbench, ``sumo/``."""
+    path = cache_root() / "sumo"
     path.mkdir(parents=True, exist_ok=True)
     return path
 

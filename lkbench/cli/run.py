@@ -26,6 +26,9 @@ from lkbench.core.errors import InputError
 from lkbench.run.checkpoints import CHECKPOINT_EVERY_S
 from lkbench.task.rewards import DEFAULT_REWARD, REWARDS
 
+#: Evaluation episodes of a run or a submission (on a track set: one a track).
+DEFAULT_EVAL_EPISODES = 3
+
 
 def list_algorithms(
     scenario: Annotated[
@@ -272,10 +275,17 @@ def evaluate_run(
     run_dir: Annotated[
         str | None, typer.Argument(help="A run directory written by lkbench train.")
     ] = None,
-    episodes: Annotated[int, typer.Option(min=1, help="Evaluation episodes (fixed seeds).")] = 3,
+    episodes: Annotated[
+        int | None, typer.Option(min=1, help="Evaluation episodes (fixed seeds; default 3).")
+    ] = None,
     scenario: Annotated[
         str | None,
-        typer.Option(help="Evaluate on another scenario (with the run's feature set)."),
+        typer.Option(
+            help="Evaluate on another scenario (with the run's feature set), or on a set of "
+            "generated tracks (gen-medium[0:50]: scored against the reference driver, "
+            "written to RUN/eval-gen-medium-0-50/tracks.json; one episode a track unless "
+            "--episodes is given)."
+        ),
     ] = None,
     out: Annotated[
         str | None, typer.Option(help="Where to write eval.json (default: the run directory).")
@@ -319,10 +329,17 @@ def evaluate_run(
 
     one_torch_thread()
     if policy is not None:
-        _submit(policy, scenario, Path(results), name, trained_by, episodes, features, allow_dirty)
+        count = episodes or DEFAULT_EVAL_EPISODES
+        _submit(policy, scenario, Path(results), name, trained_by, count, features, allow_dirty)
         return
     if run_dir is None:
         fail("give a run directory, or --policy SPEC --scenario S")
+    from lkbench.scenario.tracksets import is_track_set
+
+    if scenario is not None and is_track_set(scenario):
+        _evaluate_on_tracks(Path(run_dir), scenario, episodes or 1, out)
+        return
+    episodes = episodes or DEFAULT_EVAL_EPISODES
     from lkbench.core.paths import ensure_writable
     from lkbench.run.evaluation import evaluate
     from lkbench.run.rundir import EvalDir, RunDir
@@ -344,6 +361,33 @@ def evaluate_run(
         )  # fmt: skip
     env.close()
     console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
+
+
+def _evaluate_on_tracks(run_dir: Path, spec: str, episodes: int, out: str | None) -> None:
+    """``eval RUN --scenario gen-medium[0:50]``: the run on every track of the set."""
+    from lkbench.run.generalization import evaluate_on_tracks, set_directory_name
+    from lkbench.run.rundir import RunDir
+    from lkbench.scenario.tracksets import track_set
+
+    run = RunDir(run_dir)
+    if not run.finished:
+        fail(f"{run.path}: not a finished run directory (no summary.json)")
+    target = Path(out) if out else run.path / set_directory_name(spec)
+    with user_errors():
+        tracks = track_set(spec)
+        with progress("{task.fields[track]}") as bar:
+            task = bar.add_task(f"{spec}: tracks", total=len(tracks), track="")
+            result = evaluate_on_tracks(
+                run.path, spec, episodes, target,
+                on_track=lambda name: bar.update(task, advance=1, track=name),
+            )  # fmt: skip
+    console.print(
+        f"{run.path} on {spec} ({result['tracks']} tracks, {episodes} episode(s) each): "
+        f"score {result['score_mean']:.2f} of the reference driver's laps (median "
+        f"{result['score_median']:.2f}), a lap on {result['lapped_share']:.0%} of the "
+        f"tracks -> {target / 'tracks.json'}",
+        soft_wrap=True,
+    )
 
 
 def _submit(

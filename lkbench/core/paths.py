@@ -19,6 +19,12 @@ def bundled_names(directories: Sequence[Path], suffix: str) -> list[str]:
     return sorted({p.stem for d in directories for p in d.glob(f"*{suffix}")})
 
 
+def cache_root() -> Path:
+    """Where lkbench keeps what it builds and can build again (SUMO networks,
+    generated tracks): $LKBENCH_CACHE, or ~/.cache/lkbench. Never edited by hand."""
+    return Path(os.environ.get("LKBENCH_CACHE") or Path.home() / ".cache" / "lkbench")
+
+
 def resolve_input(
     name_or_path: str | Path,
     directories: Sequence[Path],

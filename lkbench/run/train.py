@@ -38,9 +38,11 @@ from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir, read_rows
 from lkbench.scenario import Scenario
+from lkbench.scenario.tracksets import is_track_set, track_set
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.metrics import EpisodeMetrics
 from lkbench.task.rewards import DEFAULT_REWARD
+from lkbench.task.rotation import TrackRotation
 from lkbench.task.sensors import SENSOR_CONVENTION
 
 EPISODE_FIELDS = (
@@ -96,8 +98,22 @@ def run_scenario(c: dict[str, Any], scenario: str | None = None) -> Scenario:
 def make_env(
     cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
 ) -> LaneKeepingEnv:
-    """The env of a run configuration (optionally on another scenario, or rendering)."""
+    """The env of a run configuration (optionally on another scenario, or rendering);
+    a track set (``gen-medium[1000:1100]``) is a :class:`TrackRotation` of its tracks."""
     c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
+    target = scenario or c["scenario"]
+    if is_track_set(target):
+        if c.get("path") == "fast":
+            raise InputError(f"{target}: track sets train on the reference path only")
+        return TrackRotation(  # type: ignore[return-value]  # the same interface
+            track_set(target),
+            name=target,
+            learned_laps=c.get("learned_laps"),
+            termination=c["termination"],
+            features=c.get("features"),
+            reward=c["reward"],
+            max_steps=c.get("max_episode_steps"),
+        )
     sc = run_scenario(c, scenario)
     if c.get("path") == "fast":  # a run the fast path trained is driven on it
         from lkbench.fast.env import FastEnv
@@ -433,15 +449,20 @@ def load_run(
     scenario: str | None = None,
     render_mode: str | None = None,
     termination: str | None = None,
+    own_step_limit: bool = False,
 ) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
     """A finished run's config, its trained agent, and the env it drives: the run's own
     scenario, or ``scenario`` (with the run's feature set), under the run's scheme or
-    ``termination``; the caller closes the env."""
+    ``termination``, with the run's step limit or (``own_step_limit``) the scenario's;
+    the caller closes the env."""
     cfg = read_json(RunDir(run_dir).config)
     check_sensor_convention(cfg, run_dir)
     contestant = resolve(recorded_spec(cfg))
     params = from_record(contestant, cfg["hyperparameters"])
-    env = make_env(cfg | {"termination": termination or cfg["termination"]}, scenario, render_mode)
+    driven = cfg | {"termination": termination or cfg["termination"]}
+    if own_step_limit:
+        driven["max_episode_steps"] = None
+    env = make_env(driven, scenario, render_mode)
     try:
         return cfg, contestant.load(run_dir, env, params), env
     except BaseException:

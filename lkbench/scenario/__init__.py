@@ -69,7 +69,12 @@ def bundled_names() -> list[str]:
 
 
 def resolve(name_or_path: str | Path) -> Path:
-    """A bundled scenario's name, or the path of a scenario file, -> its path."""
+    """A bundled scenario's name, a generated track's (``gen-medium-1234``:
+    :mod:`lkbench.scenario.tracksets`), or the path of a scenario file, -> its path."""
+    from lkbench.scenario.tracksets import generated_file, is_generated
+
+    if is_generated(name_or_path) and not Path(name_or_path).exists():
+        return generated_file(str(name_or_path))
     return resolve_input(name_or_path, [bundled_dir()], (".xml",), "scenario", ScenarioError)
 
 

@@ -281,7 +281,7 @@ def _scenario(
     props = track_properties(segments)
     steps = math.ceil(learned_laps * props.length_m / PLANNING_SPEED / EpisodeSpec().policy_dt)
     return Scenario(
-        name=f"gen-{difficulty}-{seed}",
+        name=f"gen-{difficulty}-{seed}" + ("" if backend == "highway" else f"-{backend}"),
         backend=backend,
         track=SegmentTrack(segments, LANES, LANE_WIDTH),
         opponents=OpponentSpec(count=opponents, min_speed=6.0, max_speed=9.0),

@@ -1,0 +1,35 @@
+"""Training on a set of generated tracks and scoring on held-out ones, end to end (real
+highway-env, the real generator, the CLI)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from lkbench.testing import invoke
+
+
+@pytest.mark.slow
+def test_train_on_a_track_set_then_score_on_held_out_tracks(tmp_path, monkeypatch):
+    monkeypatch.setenv("LKBENCH_CACHE", str(tmp_path / "cache"))
+    run = tmp_path / "run"
+    trained = invoke(
+        "train", "--algo", "qlearn", "--scenario", "gen-easy[1000:1002]", "--steps", "400",
+        "--max-episode-steps", "100", "--out", str(run),
+    )  # fmt: skip
+    assert trained.returncode == 0, trained.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["scenario"] == "gen-easy[1000:1002]" and summary["episodes"] == 4
+    scored = invoke("eval", str(run), "--scenario", "gen-easy[0:2]")
+    assert scored.returncode == 0, scored.stderr
+    result = json.loads((run / "eval-gen-easy-0-2" / "tracks.json").read_text())
+    assert [row["track"] for row in result["per_track"]] == ["gen-easy-0", "gen-easy-1"]
+    for row in result["per_track"]:
+        assert row["reference_laps"] >= 1  # a generated track is one the reference laps
+        assert row["score"] == pytest.approx(row["laps"] / row["reference_laps"])
+    assert result["score_mean"] == pytest.approx(
+        sum(row["score"] for row in result["per_track"]) / 2
+    )
+    refused = invoke("eval", str(run), "--scenario", "gen-easy[3:3]")
+    assert refused.returncode == 2 and "FIRST < END" in refused.stderr
