@@ -71,6 +71,9 @@ class Backend(Protocol):
     """The closed track the ego drives, in the simulator's world coordinates."""
     lane_count: int
     """Lanes side by side on the road (equal widths), lane 0 the rightmost."""
+    model: VehicleModel
+    """The cars' vehicle model, read at every reset (an env may set another one
+    before it: an episode's grip)."""
 
     def reset(self, rng: np.random.Generator) -> None:
         """Start a new episode; all randomness (opponent placement...) from ``rng``."""

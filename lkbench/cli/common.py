@@ -78,6 +78,30 @@ def step_bar(description: str, total: int) -> Iterator[Callable[[int, Any], None
         yield lambda _step, state: bar.update(task, advance=1, laps=state.laps)
 
 
+GripOption = Annotated[
+    str | None,
+    typer.Option(
+        help="Tyre grip (mu) of every episode, or LO:HI to draw each episode's from that "
+        "band (e.g. 0.8:1.0 to train, 0.6:0.7 to evaluate on a held-out band; default: "
+        "the scenario's). The reference path only."
+    ),
+]
+
+
+def parse_band(text: str | None) -> tuple[float, float] | None:
+    """``0.8:1.0`` -> (0.8, 1.0), ``0.7`` -> (0.7, 0.7), None -> None; InputError
+    naming the option otherwise (the range is the env's to check)."""
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(":")]
+    except ValueError:
+        values = []
+    if len(values) not in (1, 2):
+        raise InputError(f"--grip {text}: a number, or LO:HI (e.g. 0.8:1.0)")
+    return values[0], values[-1]
+
+
 def duration(seconds: float) -> str:
     if seconds < 90:
         return f"{seconds:.0f} s"

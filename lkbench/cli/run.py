@@ -12,12 +12,14 @@ import typer
 from lkbench.agents.builtin import BUILTINS
 from lkbench.cli.common import (
     RUNS_RESULTS,
+    GripOption,
     NoisyOption,
     ScenarioArg,
     TerminationOption,
     console,
     errors,
     fail,
+    parse_band,
     progress,
     step_bar,
     user_errors,
@@ -170,6 +172,7 @@ def train(
         float,
         typer.Option(min=0, help="Seconds between checkpoints (taken at episode ends)."),
     ] = CHECKPOINT_EVERY_S,
+    grip: GripOption = None,
 ) -> None:
     """Train one agent; write config.json, episodes.csv, the model and summary.json.
 
@@ -217,6 +220,7 @@ def train(
                 tensorboard=tensorboard,
                 checkpoint_every_s=checkpoint_every,
                 stop_when_learned=stop_when_learned,
+                grip_band=parse_band(grip),
             )
         with progress("episodes {task.fields[episodes]}  best laps {task.fields[laps]}") as bar:
             task = bar.add_task(
@@ -321,6 +325,7 @@ def evaluate_run(
             help="A --policy submission from uncommitted lkbench/ code: its record says so."
         ),
     ] = False,
+    grip: GripOption = None,
 ) -> None:
     """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
     deterministic actions on the fixed evaluation seeds."""
@@ -351,7 +356,9 @@ def evaluate_run(
     with user_errors():
         if video is not None:
             ensure_writable(Path(video) / "episode-0.mp4")
-        cfg, agent, env = load_run(run.path, scenario, "rgb_array" if video else None)
+        cfg, agent, env = load_run(
+            run.path, scenario, "rgb_array" if video else None, grip_band=parse_band(grip)
+        )
     target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
     with user_errors(), step_bar(f"evaluating {run.path}", episodes * env.max_steps) as hook:
         ensure_writable(target.result)

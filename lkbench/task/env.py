@@ -28,6 +28,7 @@ from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRAdapter, SCRState
 from lkbench.task.termination import OUT_OF_TRACK, TIME_LIMIT
 from lkbench.task.termination import termination as termination_scheme
+from lkbench.world.dynamics import VehicleModel
 from lkbench.world.spec import beams_problem
 
 ACTION_LOW = np.array([-1.0, 0.0, 0.0], dtype=np.float32)
@@ -55,6 +56,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         backend_options: dict[str, Any] | None = None,
         render_mode: str | None = None,
         vehicle_model: str | None = None,
+        grip_band: tuple[float, float] | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
@@ -67,7 +69,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         backend, for videos: gymnasium's RecordVideo works) or ``human`` (SUMO: sumo-gui,
         as ``gui=True``; highway-env: a matplotlib window, drawn every step).
         ``vehicle_model`` overrides the scenario's (``dynamic`` or ``kinematic``: the
-        ``-v3`` ids are registered with ``kinematic``).
+        ``-v3`` ids are registered with ``kinematic``). ``grip_band`` (lo, hi): the
+        tyres' grip (mu) of each episode drawn uniformly from it, the first draw of the
+        episode's generator (``info["grip"]`` after reset); None keeps the scenario's.
         """
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise InputError(
@@ -89,6 +93,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         problem = beams_problem(beams)
         if problem:  # before the backend: a SUMO start costs a second
             raise InputError(f"beams_deg: {problem}")
+        self.grip_band = check_grip_band(grip_band)
         self.max_steps = max_steps or self.scenario.episode.max_steps
         self.metadata = {**self.metadata, "render_fps": self.scenario.episode.policy_frequency}
         options = dict(backend_options or {})
@@ -135,11 +140,18 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
+        info: dict[str, Any] = {}
+        if self.grip_band is not None:
+            grip = float(self.np_random.uniform(*self.grip_band))
+            vehicle = dataclasses.replace(self.scenario.vehicle, grip=grip)
+            self.backend.model = VehicleModel(vehicle)
+            info["grip"] = grip
         self.backend.reset(self.np_random)
         self.adapter.rng = self.np_random
         self.state = self.adapter.reset(self.backend.ego(), self.backend.opponents())
         self._steps = 0
-        return self.features.encode(self.state), {"scr": self.state, "termination": None}
+        info |= {"scr": self.state, "termination": None}
+        return self.features.encode(self.state), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         result = self._step(action)
@@ -225,6 +237,23 @@ class ActionClipper:
                 stacklevel=4,
             )
         return clipped
+
+
+#: The grips a band may span: SCR's surfaces run from ice (0.1) to dry asphalt (1.2).
+GRIP_LIMITS = (0.05, 2.0)
+
+
+def check_grip_band(band: tuple[float, float] | None) -> tuple[float, float] | None:
+    """A grip band as (lo, hi) floats; InputError when it is not one."""
+    if band is None:
+        return None
+    lo, hi = (float(v) for v in band)
+    if not GRIP_LIMITS[0] <= lo <= hi <= GRIP_LIMITS[1]:
+        raise InputError(
+            f"grip band {lo:g}:{hi:g}: LO <= HI, both within {GRIP_LIMITS[0]:g} to "
+            f"{GRIP_LIMITS[1]:g}"
+        )
+    return lo, hi
 
 
 def step_outcome(

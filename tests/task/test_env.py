@@ -11,6 +11,7 @@ from gymnasium.utils.env_checker import check_env
 
 import lkbench
 from lkbench.agents.scripted import LATERAL_MARGIN, CenterlineDriver, make_policy, scripted_policy
+from lkbench.core.errors import InputError
 from lkbench.run.evaluation import run_episode
 from lkbench.scenario import bundled_names
 from lkbench.task.env import LaneKeepingEnv
@@ -335,3 +336,25 @@ def test_thirty_percent_above_the_grip_limit_the_car_leaves_the_road_or_spins():
         ends[name] = record.summary["cause"]
     assert set(ends.values()) <= {"horizontal", "time-limit"}
     assert "horizontal" in ends.values()
+
+
+def test_a_grip_band_draws_each_episodes_grip_and_the_car_feels_it():
+    """Each reset draws mu uniformly from the band (the episode generator's first draw:
+    the same seed, the same grip); at full throttle from standstill a car on 0.3 gets
+    less far in 3 s than on 1.0 (traction-limited); bad bands are one-line errors."""
+    env = LaneKeepingEnv("racetrack", grip_band=(0.8, 1.0))
+    grips = [env.reset(seed=s)[1]["grip"] for s in range(20)]
+    assert all(0.8 <= g <= 1.0 for g in grips) and len(set(grips)) == 20
+    assert env.reset(seed=3)[1]["grip"] == grips[3]
+    assert "grip" not in LaneKeepingEnv("racetrack").reset(seed=0)[1]
+    raced = {}
+    for mu in (0.3, 1.0):
+        fixed = LaneKeepingEnv("racetrack", grip_band=(mu, mu))
+        fixed.reset(seed=0)
+        for _ in range(15):
+            _, _, _, _, info = fixed.step(np.array([0.0, 1.0, 0.0], dtype=np.float32))
+        raced[mu] = info["scr"].distRaced
+    assert raced[0.3] < raced[1.0]
+    for bad in ((1.0, 0.8), (0.0, 0.5), (0.5, 3.0)):
+        with pytest.raises(InputError, match="grip band"):
+            LaneKeepingEnv("racetrack", grip_band=bad)
