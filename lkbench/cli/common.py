@@ -93,13 +93,11 @@ def parse_band(text: str | None) -> tuple[float, float] | None:
     naming the option otherwise (the range is the env's to check)."""
     if text is None:
         return None
+    lo, colon, hi = text.partition(":")
     try:
-        values = [float(v) for v in text.split(":")]
+        return float(lo), float(hi if colon else lo)
     except ValueError:
-        values = []
-    if len(values) not in (1, 2):
-        raise InputError(f"--grip {text}: a number, or LO:HI (e.g. 0.8:1.0)")
-    return values[0], values[-1]
+        raise InputError(f"--grip {text}: a number, or LO:HI (e.g. 0.8:1.0)") from None
 
 
 def duration(seconds: float) -> str:
