@@ -450,6 +450,7 @@ def test_ctrl_c_shuts_the_racing_client_down_and_exits_130(start_server):
     sock = _raw_client(port)
     _identify(sock)
     server.send_signal(signal.SIGINT)
+    sock.settimeout(30)  # a loaded machine may take seconds to run the handler
     assert sock.recv(65536) == SHUTDOWN
     server.communicate(timeout=30)
     assert server.returncode == 130
