@@ -16,6 +16,8 @@ import html
 from pathlib import Path
 from typing import Any
 
+from lkbench.report.leaderboard import LANE_TABLE
+
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2rem; color: #222; max-width: 1320px; }
 .scroll { overflow-x: auto; max-width: 100%; border: 1px solid #eee; }
@@ -77,6 +79,12 @@ TABLE_COLUMNS = (
     ("eval_steer_rate_straight", "steer rate straight", ".2f"),
     ("eval_steer_rate_curve", "steer rate curve", ".2f"),
 )  # fmt: skip
+#: The lane-keeping table's columns: the Markdown's (lkbench.report.leaderboard).
+LANE_COLUMNS = (
+    ("scenario", "scenario", "text"), ("algorithm", "algorithm", "text"),
+    ("termination", "termination", "text"),
+    *((column, header, form) for header, column, form in LANE_TABLE),
+)  # fmt: skip
 
 
 def _value(value: Any, form: str = "text") -> str:
@@ -89,8 +97,10 @@ def _value(value: Any, form: str = "text") -> str:
     return html.escape(str(value))
 
 
-def results_table(rows: list[dict[str, Any]]) -> str:
-    head = "".join(f"<th>{html.escape(label)}</th>" for _, label, _ in TABLE_COLUMNS)
+def results_table(
+    rows: list[dict[str, Any]], columns: tuple[tuple[str, str, str], ...] = TABLE_COLUMNS
+) -> str:
+    head = "".join(f"<th>{html.escape(label)}</th>" for _, label, _ in columns)
     body = []
     for row in rows:
         classes = []
@@ -101,7 +111,7 @@ def results_table(rows: list[dict[str, Any]]) -> str:
         cells = "".join(
             f'<td class="{"episodes" if key.startswith("episodes") else ""}">'
             f"{_value(_shown(row, key), form)}</td>"
-            for key, _, form in TABLE_COLUMNS
+            for key, _, form in columns
         )
         body.append(f'<tr class="{" ".join(classes)}">{cells}</tr>')
     return (
@@ -166,6 +176,10 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
         name = html.escape(s["name"])
         parts.append(f'<p><a href="#{name}">{name}: figures and provenance</a></p>')
         return parts
+    lane_rows = [r for r in s["rows"] if any(r.get(c) is not None for _, c, _ in LANE_TABLE)]
+    if lane_rows:
+        parts.append("<h3>Lane keeping</h3>")
+        parts.append(results_table(lane_rows, LANE_COLUMNS))
     for fig in s["figures"]:
         parts.append(image(fig, f"{s['name']}: {fig.stem}"))
     parts.append('<h3>Provenance</h3><ul class="note">')

@@ -9,6 +9,7 @@ without ``model.*`` and ``worker.log``.
 from __future__ import annotations
 
 import csv
+import io
 import shutil
 import subprocess
 from pathlib import Path
@@ -375,3 +376,38 @@ def test_the_page_fits_1400_pixels(three_kinds, tmp_path):
     ).stdout  # fmt: skip
     width = int(dom.split("<title>width:")[1].split("<")[0])
     assert width <= 1400, width
+
+
+def test_the_lane_keeping_table_shows_where_every_seeds_record_has_the_metrics(tmp_path):
+    """Records that carry the lane-keeping means get a Lane keeping table (Markdown and
+    page) and lane_* CSV values, an IQM over seeds; a row where one seed's record
+    predates a metric shows '-' for it, never an IQM of the newer seeds alone; records
+    without any (the fixture's) get no table."""
+    assert "## Lane keeping" not in _board_text(FIXTURE, tmp_path / "plain", "smoke.md")
+    copy = tmp_path / "results"
+    shutil.copytree(FIXTURE, copy)
+    records = sorted((copy / "smoke").glob("*/record.json"))
+    for k, path in enumerate(records):
+        record = read_json(path)
+        record["eval"]["mean"] |= {"rms_offset_m": 0.5 + k, "admissibility": 0.9}
+        if k == 0:
+            del record["eval"]["mean"]["admissibility"]  # an older record, say
+        write_json(path, record)
+    out = tmp_path / "boards"
+    write_leaderboards(copy, out)
+    markdown = (out / "smoke.md").read_text()
+    assert "## Lane keeping" in markdown and "RMS offset (m)" in markdown
+    assert "<h3>Lane keeping</h3>" in (out / "index.html").read_text()
+    rows = list(csv.DictReader(io.StringIO((out / "smoke.csv").read_text())))
+    assert all(row["lane_rms_offset_m"] for row in rows)
+    # the first record (ddac, racetrack, none, seed 100) lacks admissibility
+    for row in rows:
+        first = (row["algorithm"], row["scenario"], row["termination"]) == (
+            "ddac", "racetrack", "none"
+        )  # fmt: skip
+        assert (row["lane_admissibility"] == "") == first
+
+
+def _board_text(results: Path, out: Path, name: str) -> str:
+    write_leaderboards(results, out)
+    return (out / name).read_text()
