@@ -7,6 +7,7 @@ gymnasium env checker, a determinism check, and the centerline driver for laps.
 from __future__ import annotations
 
 import math
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -72,6 +73,14 @@ def run_cli(
         text=True,
         timeout=timeout,
     )
+
+
+def interruptible() -> None:
+    """``preexec_fn`` of a child a test interrupts with SIGINT: SIGINT's default action
+    back, because a shell's background job (``pytest ... &``) ignores SIGINT and an
+    ignored signal stays ignored across exec, so a test run from one would see a
+    Ctrl-C that never arrives."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def invoke(*args: str) -> subprocess.CompletedProcess:

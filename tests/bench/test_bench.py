@@ -17,7 +17,7 @@ from lkbench.bench.cells import expand
 from lkbench.bench.runner import suite_lock
 from lkbench.bench.suites import SuiteError, bundled_suites, load_suite, suites_dir
 from lkbench.core.jsonio import read_json, write_json
-from lkbench.testing import run_cli
+from lkbench.testing import interruptible, run_cli
 
 TIMING = ("wall_time_s", "steps_per_s")
 
@@ -199,6 +199,7 @@ def _start_bench(results: Path, suite: str = "smoke") -> subprocess.Popen:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=interruptible,
     )
 
 

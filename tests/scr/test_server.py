@@ -41,7 +41,7 @@ from lkbench.scr.protocol import (
 from lkbench.scr.server import SCRServer, ServerConfig
 from lkbench.task.env import LaneKeepingEnv
 from lkbench.task.sensors import SCRState
-from lkbench.testing import invoke
+from lkbench.testing import interruptible, invoke
 from lkbench.world.spec import DEFAULT_BEAMS_DEG
 
 # --- the messages ----------------------------------------------------------------------
@@ -399,6 +399,7 @@ def start_server() -> Iterator[Callable[..., tuple[subprocess.Popen, int]]]:
             [sys.executable, "-m", "lkbench", "scr-server", *args, "--port", "0"],
             stderr=subprocess.PIPE,
             text=True,
+            preexec_fn=interruptible,
         )
         started.append(server)
         line = server.stderr.readline()
@@ -450,7 +451,6 @@ def test_ctrl_c_shuts_the_racing_client_down_and_exits_130(start_server):
     sock = _raw_client(port)
     _identify(sock)
     server.send_signal(signal.SIGINT)
-    sock.settimeout(30)  # a loaded machine may take seconds to run the handler
     assert sock.recv(65536) == SHUTDOWN
     server.communicate(timeout=30)
     assert server.returncode == 130
