@@ -88,7 +88,17 @@ GripOption = Annotated[
 ]
 
 
-def parse_band(text: str | None) -> tuple[float, float] | None:
+NoiseOption = Annotated[
+    str | None,
+    typer.Option(
+        help="SCR's sensor noise times a factor, or LO:HI to draw each episode's factor "
+        "from that band (1: SCR's -noisy; e.g. 0:1 to train, 1.5:2 to evaluate on a "
+        "held-out band; default: the scenario's sensors). The reference path only."
+    ),
+]
+
+
+def parse_band(text: str | None, option: str = "--grip") -> tuple[float, float] | None:
     """``0.8:1.0`` -> (0.8, 1.0), ``0.7`` -> (0.7, 0.7), None -> None; InputError
     naming the option otherwise (the range is the env's to check)."""
     if text is None:
@@ -97,7 +107,7 @@ def parse_band(text: str | None) -> tuple[float, float] | None:
     try:
         return float(lo), float(hi if colon else lo)
     except ValueError:
-        raise InputError(f"--grip {text}: a number, or LO:HI (e.g. 0.8:1.0)") from None
+        raise InputError(f"{option} {text}: a number, or LO:HI (e.g. 0.8:1.0)") from None
 
 
 def duration(seconds: float) -> str:

@@ -13,6 +13,7 @@ from lkbench.agents.builtin import BUILTINS
 from lkbench.cli.common import (
     RUNS_RESULTS,
     GripOption,
+    NoiseOption,
     NoisyOption,
     ScenarioArg,
     TerminationOption,
@@ -173,6 +174,7 @@ def train(
         typer.Option(min=0, help="Seconds between checkpoints (taken at episode ends)."),
     ] = CHECKPOINT_EVERY_S,
     grip: GripOption = None,
+    noise: NoiseOption = None,
 ) -> None:
     """Train one agent; write config.json, episodes.csv, the model and summary.json.
 
@@ -221,6 +223,7 @@ def train(
                 checkpoint_every_s=checkpoint_every,
                 stop_when_learned=stop_when_learned,
                 grip_band=parse_band(grip),
+                noise_band=parse_band(noise, "--noise"),
             )
         with progress("episodes {task.fields[episodes]}  best laps {task.fields[laps]}") as bar:
             task = bar.add_task(
@@ -326,6 +329,7 @@ def evaluate_run(
         ),
     ] = False,
     grip: GripOption = None,
+    noise: NoiseOption = None,
 ) -> None:
     """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
     deterministic actions on the fixed evaluation seeds."""
@@ -357,7 +361,11 @@ def evaluate_run(
         if video is not None:
             ensure_writable(Path(video) / "episode-0.mp4")
         cfg, agent, env = load_run(
-            run.path, scenario, "rgb_array" if video else None, grip_band=parse_band(grip)
+            run.path,
+            scenario,
+            "rgb_array" if video else None,
+            grip_band=parse_band(grip),
+            noise_band=parse_band(noise, "--noise"),
         )
     target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
     with user_errors(), step_bar(f"evaluating {run.path}", episodes * env.max_steps) as hook:

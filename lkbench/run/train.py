@@ -86,6 +86,9 @@ class TrainConfig:
     grip_band: tuple[float, float] | None = None
     """Train with each episode's grip (mu) drawn from this band (None: the
     scenario's); evaluations drive the scenario's grip unless told otherwise."""
+    noise_band: tuple[float, float] | None = None
+    """Train with SCR's sensor noise times a factor drawn from this band each episode
+    (None: the scenario's sensors); evaluations likewise unless told otherwise."""
 
 
 def run_scenario(c: dict[str, Any], scenario: str | None = None) -> Scenario:
@@ -117,13 +120,14 @@ def make_env(
             reward=c["reward"],
             max_steps=c.get("max_episode_steps"),
             grip_band=c.get("grip_band"),
+            noise_band=c.get("noise_band"),
         )
     sc = run_scenario(c, scenario)
     if c.get("path") == "fast":  # a run the fast path trained is driven on it
         from lkbench.fast.env import FastEnv
 
-        if c.get("grip_band"):
-            raise InputError("grip bands are on the reference path only")
+        if c.get("grip_band") or c.get("noise_band"):
+            raise InputError("grip and noise bands are on the reference path only")
         return FastEnv(  # type: ignore[return-value]  # the same interface
             sc,
             termination=c["termination"],
@@ -139,6 +143,7 @@ def make_env(
         max_steps=c.get("max_episode_steps"),
         render_mode=render_mode,
         grip_band=c.get("grip_band"),
+        noise_band=c.get("noise_band"),
     )
 
 
@@ -458,17 +463,23 @@ def load_run(
     termination: str | None = None,
     own_step_limit: bool = False,
     grip_band: tuple[float, float] | None = None,
+    noise_band: tuple[float, float] | None = None,
 ) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
     """A finished run's config, its trained agent, and the env it drives: the run's own
     scenario, or ``scenario`` (with the run's feature set), under the run's scheme or
     ``termination``, with the run's step limit or (``own_step_limit``) the scenario's,
-    and the scenario's grip or ``grip_band`` (never the band it trained on: every
-    evaluation drives the same conditions unless told); the caller closes the env."""
+    and the scenario's grip and sensors or ``grip_band`` and ``noise_band`` (never the
+    bands it trained on: every evaluation drives the same conditions unless told); the
+    caller closes the env."""
     cfg = read_json(RunDir(run_dir).config)
     check_sensor_convention(cfg, run_dir)
     contestant = resolve(recorded_spec(cfg))
     params = from_record(contestant, cfg["hyperparameters"])
-    driven = cfg | {"termination": termination or cfg["termination"], "grip_band": grip_band}
+    driven = cfg | {
+        "termination": termination or cfg["termination"],
+        "grip_band": grip_band,
+        "noise_band": noise_band,
+    }
     if own_step_limit:
         driven["max_episode_steps"] = None
     env = make_env(driven, scenario, render_mode)

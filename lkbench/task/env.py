@@ -57,6 +57,7 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         vehicle_model: str | None = None,
         grip_band: tuple[float, float] | None = None,
+        noise_band: tuple[float, float] | None = None,
     ) -> None:
         """Build the env; names are checked here, so a typo fails before any episode.
 
@@ -72,6 +73,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         ``-v3`` ids are registered with ``kinematic``). ``grip_band`` (lo, hi): the
         tyres' grip (mu) of each episode drawn uniformly from it, the first draw of the
         episode's generator (``info["grip"]`` after reset); None keeps the scenario's.
+        ``noise_band`` (lo, hi): SCR's sensor noise on, its deviations times a factor
+        drawn uniformly from the band each episode (after the grip;
+        ``info["noise_scale"]``); 1 is SCR's own noise.
         """
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise InputError(
@@ -93,7 +97,10 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
         problem = beams_problem(beams)
         if problem:  # before the backend: a SUMO start costs a second
             raise InputError(f"beams_deg: {problem}")
-        self.grip_band = check_grip_band(grip_band)
+        self.grip_band = check_band(grip_band, "grip band", GRIP_LIMITS)
+        self.noise_band = check_band(noise_band, "noise band", NOISE_LIMITS)
+        if self.noise_band is not None:
+            noisy = True
         self.max_steps = max_steps or self.scenario.episode.max_steps
         self.metadata = {**self.metadata, "render_fps": self.scenario.episode.policy_frequency}
         options = dict(backend_options or {})
@@ -146,6 +153,9 @@ class LaneKeepingEnv(gym.Env[np.ndarray, np.ndarray]):
             vehicle = dataclasses.replace(self.scenario.vehicle, grip=grip)
             self.backend.model = VehicleModel(vehicle)
             info["grip"] = grip
+        if self.noise_band is not None:
+            self.adapter.noise_scale = float(self.np_random.uniform(*self.noise_band))
+            info["noise_scale"] = self.adapter.noise_scale
         self.backend.reset(self.np_random)
         self.adapter.rng = self.np_random
         self.state = self.adapter.reset(self.backend.ego(), self.backend.opponents())
@@ -241,17 +251,20 @@ class ActionClipper:
 
 #: The grips a band may span: SCR's surfaces run from ice (0.1) to dry asphalt (1.2).
 GRIP_LIMITS = (0.05, 2.0)
+#: The factors on SCR's noise a band may span (0: none; 5: rangefinders off by 50%).
+NOISE_LIMITS = (0.0, 5.0)
 
 
-def check_grip_band(band: tuple[float, float] | None) -> tuple[float, float] | None:
-    """A grip band as (lo, hi) floats; InputError when it is not one."""
+def check_band(
+    band: tuple[float, float] | None, what: str, limits: tuple[float, float]
+) -> tuple[float, float] | None:
+    """A band as (lo, hi) floats within ``limits``; InputError naming ``what``."""
     if band is None:
         return None
     lo, hi = (float(v) for v in band)
-    if not GRIP_LIMITS[0] <= lo <= hi <= GRIP_LIMITS[1]:
+    if not limits[0] <= lo <= hi <= limits[1]:
         raise InputError(
-            f"grip band {lo:g}:{hi:g}: LO <= HI, both within {GRIP_LIMITS[0]:g} to "
-            f"{GRIP_LIMITS[1]:g}"
+            f"{what} {lo:g}:{hi:g}: LO <= HI, both within {limits[0]:g} to {limits[1]:g}"
         )
     return lo, hi
 

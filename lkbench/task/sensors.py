@@ -141,6 +141,9 @@ class SCRAdapter:
     beams_deg: Sequence[float] = DEFAULT_BEAMS_DEG
     noisy: bool = False
     rng: np.random.Generator = field(default_factory=np.random.default_rng)
+    noise_scale: float = 1.0
+    """The noise's deviations times this (1: SCR's); an env with a noise band sets it
+    every episode."""
 
     def __post_init__(self) -> None:
         problem = beams_problem(self.beams_deg)
@@ -223,7 +226,7 @@ class SCRAdapter:
         out = np.empty(19)
         self.track.rays.cast(ego.x, ego.y, index, self._ux, self._uy, SENSOR_RANGE, out)
         if self.noisy:
-            out *= 1.0 + TRACK_NOISE * self.rng.standard_normal(19)
+            out *= 1.0 + TRACK_NOISE * self.noise_scale * self.rng.standard_normal(19)
             np.clip(out, 0.0, SENSOR_RANGE, out=out)
         return out
 
@@ -237,7 +240,7 @@ class SCRAdapter:
             clockwise_bearing = wrap_angle(ego.yaw - math.atan2(dy, dx))
             sector = int((math.degrees(clockwise_bearing) + 180.0) // 10.0) % 36
             if self.noisy:
-                dist *= 1.0 + OPPONENT_NOISE * float(self.rng.standard_normal())
+                dist *= 1.0 + OPPONENT_NOISE * self.noise_scale * float(self.rng.standard_normal())
             if dist < out[sector]:
                 out[sector] = dist
         return out

@@ -36,19 +36,20 @@ def test_train_on_a_track_set_then_score_on_held_out_tracks(tmp_path, monkeypatc
 
 
 @pytest.mark.slow
-def test_train_on_a_grip_band_and_evaluate_on_a_held_out_one(tmp_path):
-    """--grip LO:HI trains with each episode's grip drawn from the band (recorded);
-    eval drives the scenario's grip unless --grip names another band."""
+def test_train_on_grip_and_noise_bands_and_evaluate_on_held_out_ones(tmp_path):
+    """--grip / --noise LO:HI train with each episode's grip and noise factor drawn
+    from the bands (recorded); eval drives the scenario's unless told other bands."""
     run = tmp_path / "run"
     trained = invoke(
         "train", "--algo", "qlearn", "--scenario", "racetrack", "--steps", "300",
-        "--max-episode-steps", "100", "--grip", "0.8:1.0", "--out", str(run),
+        "--max-episode-steps", "100", "--grip", "0.8:1.0", "--noise", "0:1", "--out", str(run),
     )  # fmt: skip
     assert trained.returncode == 0, trained.stderr
-    assert json.loads((run / "config.json").read_text())["grip_band"] == [0.8, 1.0]
+    config = json.loads((run / "config.json").read_text())
+    assert config["grip_band"] == [0.8, 1.0] and config["noise_band"] == [0.0, 1.0]
     nominal = invoke("eval", str(run), "--episodes", "1")
-    held_out = invoke("eval", str(run), "--episodes", "1", "--grip", "0.6:0.7", "--out",
-                      str(tmp_path / "held-out"))  # fmt: skip
+    held_out = invoke("eval", str(run), "--episodes", "1", "--grip", "0.6:0.7", "--noise",
+                      "1.5:2", "--out", str(tmp_path / "held-out"))  # fmt: skip
     assert nominal.returncode == 0 and held_out.returncode == 0, held_out.stderr
     bad = invoke("eval", str(run), "--grip", "slippery")
     assert bad.returncode == 2 and "--grip slippery" in bad.stderr

@@ -358,3 +358,23 @@ def test_a_grip_band_draws_each_episodes_grip_and_the_car_feels_it():
     for bad in ((1.0, 0.8), (0.0, 0.5), (0.5, 3.0)):
         with pytest.raises(InputError, match="grip band"):
             LaneKeepingEnv("racetrack", grip_band=bad)
+
+
+def test_a_noise_band_scales_scrs_noise_per_episode():
+    """A noise band turns SCR's noise on, its deviations times a factor drawn each
+    episode after the grip (info["noise_scale"]); factor 0 reads as the noiseless
+    sensors, and a larger factor spreads the rangefinders further from them."""
+    clean = LaneKeepingEnv("racetrack")
+    truth = clean.reset(seed=5)[1]["scr"].track
+    spread = {}
+    for factor in (0.0, 1.0, 3.0):
+        env = LaneKeepingEnv("racetrack", noise_band=(factor, factor))
+        _obs, info = env.reset(seed=5)
+        assert info["noise_scale"] == factor
+        spread[factor] = float(np.std(info["scr"].track / np.maximum(truth, 1e-9) - 1.0))
+    assert spread[0.0] == 0.0 and 0.0 < spread[1.0] < spread[3.0]
+    band = LaneKeepingEnv("racetrack", noise_band=(0.5, 2.0), grip_band=(0.8, 1.0))
+    scales = [band.reset(seed=s)[1]["noise_scale"] for s in range(10)]
+    assert all(0.5 <= f <= 2.0 for f in scales) and len(set(scales)) == 10
+    with pytest.raises(InputError, match="noise band"):
+        LaneKeepingEnv("racetrack", noise_band=(2.0, 1.0))
