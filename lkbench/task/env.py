@@ -249,7 +249,7 @@ class ActionClipper:
         return clipped
 
 
-#: The grips a band may span: SCR's surfaces run from ice (0.1) to dry asphalt (1.2).
+#: The grips a band may span (a guard against typos: the scenarios' dry road is 1.0).
 GRIP_LIMITS = (0.05, 2.0)
 #: The factors on SCR's noise a band may span (0: none; 5: rangefinders off by 50%).
 NOISE_LIMITS = (0.0, 5.0)
