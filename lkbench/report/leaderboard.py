@@ -321,10 +321,15 @@ LANE_TABLE = (
 )
 
 
+def lane_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows with any lane-keeping metric (records before them have none)."""
+    return [r for r in rows if any(r.get(column) is not None for _, column, _ in LANE_TABLE)]
+
+
 def lane_keeping_table(rows: list[dict[str, Any]]) -> str | None:
     """The lane-keeping metrics of the rows that have any (None when none has: the
     suite's records predate them)."""
-    measured = [r for r in rows if any(r[column] is not None for _, column, _ in LANE_TABLE)]
+    measured = lane_rows(rows)
     if not measured:
         return None
     header = "| scenario | algorithm | termination | " + " | ".join(h for h, _, _ in LANE_TABLE)

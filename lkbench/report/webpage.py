@@ -16,7 +16,7 @@ import html
 from pathlib import Path
 from typing import Any
 
-from lkbench.report.leaderboard import LANE_TABLE
+from lkbench.report.leaderboard import LANE_TABLE, lane_rows
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2rem; color: #222; max-width: 1320px; }
@@ -176,10 +176,10 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
         name = html.escape(s["name"])
         parts.append(f'<p><a href="#{name}">{name}: figures and provenance</a></p>')
         return parts
-    lane_rows = [r for r in s["rows"] if any(r.get(c) is not None for _, c, _ in LANE_TABLE)]
-    if lane_rows:
+    measured = lane_rows(s["rows"])
+    if measured:
         parts.append("<h3>Lane keeping</h3>")
-        parts.append(results_table(lane_rows, LANE_COLUMNS))
+        parts.append(results_table(measured, LANE_COLUMNS))
     for fig in s["figures"]:
         parts.append(image(fig, f"{s['name']}: {fig.stem}"))
     parts.append('<h3>Provenance</h3><ul class="note">')

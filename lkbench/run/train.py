@@ -93,12 +93,9 @@ class TrainConfig:
 
 def run_scenario(c: dict[str, Any], scenario: str | None = None) -> Scenario:
     """The scenario a run configuration drives (or ``scenario``), with its learned laps."""
-    sc = scenario_io.load(scenario or c["scenario"])
-    if c.get("learned_laps"):
-        sc = dataclasses.replace(
-            sc, episode=dataclasses.replace(sc.episode, learned_laps=c["learned_laps"])
-        )
-    return sc
+    return scenario_io.with_learned_laps(
+        scenario_io.load(scenario or c["scenario"]), c.get("learned_laps")
+    )
 
 
 def make_env(
@@ -108,43 +105,27 @@ def make_env(
     a track set (``gen-medium[1000:1100]``) is a :class:`TrackRotation` of its tracks."""
     c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
     target = scenario or c["scenario"]
+    options: dict[str, Any] = {
+        "termination": c["termination"],
+        "features": c.get("features"),
+        "reward": c["reward"],
+        "max_steps": c.get("max_episode_steps"),
+    }
+    bands: dict[str, Any] = {"grip_band": c.get("grip_band"), "noise_band": c.get("noise_band")}
     if is_track_set(target):
         if c.get("path") == "fast":
             raise InputError(f"{target}: track sets train on the reference path only")
         return TrackRotation(  # type: ignore[return-value]  # the same interface
-            track_set(target),
-            name=target,
-            learned_laps=c.get("learned_laps"),
-            termination=c["termination"],
-            features=c.get("features"),
-            reward=c["reward"],
-            max_steps=c.get("max_episode_steps"),
-            grip_band=c.get("grip_band"),
-            noise_band=c.get("noise_band"),
+            track_set(target), target, c.get("learned_laps"), **options, **bands
         )
     sc = run_scenario(c, scenario)
     if c.get("path") == "fast":  # a run the fast path trained is driven on it
         from lkbench.fast.env import FastEnv
 
-        if c.get("grip_band") or c.get("noise_band"):
+        if any(bands.values()):
             raise InputError("grip and noise bands are on the reference path only")
-        return FastEnv(  # type: ignore[return-value]  # the same interface
-            sc,
-            termination=c["termination"],
-            features=c.get("features"),
-            reward=c["reward"],
-            max_steps=c.get("max_episode_steps"),
-        )
-    return LaneKeepingEnv(
-        sc,
-        termination=c["termination"],
-        features=c.get("features"),
-        reward=c["reward"],
-        max_steps=c.get("max_episode_steps"),
-        render_mode=render_mode,
-        grip_band=c.get("grip_band"),
-        noise_band=c.get("noise_band"),
-    )
+        return FastEnv(sc, **options)  # type: ignore[return-value]  # the same interface
+    return LaneKeepingEnv(sc, render_mode=render_mode, **options, **bands)
 
 
 class EpisodeRows:

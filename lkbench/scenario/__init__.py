@@ -13,6 +13,7 @@ API: build a Scenario in code and ``save`` it; ``parse(to_xml(s)) == s``.
 
 from __future__ import annotations
 
+import dataclasses
 from importlib import resources
 from pathlib import Path
 
@@ -56,6 +57,7 @@ __all__ = [
     "resolve",
     "save",
     "to_xml",
+    "with_learned_laps",
 ]
 
 
@@ -87,6 +89,15 @@ def load(name_or_path: str | Path) -> Scenario:
             [Problem(str(path), 0, f"file is {size} bytes; the limit is {MAX_FILE_BYTES}")]
         )
     return parse(path.read_bytes(), str(path))
+
+
+def with_learned_laps(scenario: Scenario, laps: int | None) -> Scenario:
+    """The scenario with another number of laps that count as learned (None or 0: its
+    own), as a run's ``--learned-laps`` asks."""
+    if not laps:
+        return scenario
+    episode = dataclasses.replace(scenario.episode, learned_laps=laps)
+    return dataclasses.replace(scenario, episode=episode)
 
 
 def _meaning_of_invalid(scenario: Scenario, lines: dict[str, int]) -> list[Problem]:

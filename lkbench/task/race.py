@@ -56,6 +56,11 @@ def agent_name(car: int) -> str:
     return f"car_{car}"
 
 
+def car_of(agent: str) -> int:
+    """The car of agent ``car_<k>``."""
+    return int(agent.removeprefix("car_"))
+
+
 class RaceEnv(ParallelEnv):
     """``cars`` cars racing on one scenario's track; see the module docstring."""
 
@@ -152,7 +157,7 @@ class RaceEnv(ParallelEnv):
         raises KeyError; actions of cars that left the race are ignored)."""
         if not self.agents:
             raise RuntimeError("the race is over: reset it")
-        racing = [int(a.split("_")[1]) for a in self.agents]
+        racing = [car_of(a) for a in self.agents]
         controls = [(0.0, 0.0, 1.0)] * self.cars  # retired cars: ignored
         for k in racing:
             controls[k] = self._clip(actions[agent_name(k)], self._steps)
@@ -187,7 +192,7 @@ class RaceEnv(ParallelEnv):
         gone): off the track, out of ``agents``."""
         if agent in self.agents:
             self.agents.remove(agent)
-            self.backend.retire(int(agent.split("_")[1]))
+            self.backend.retire(car_of(agent))
 
     def _racing_states(self) -> list[tuple[str, SCRState]]:
         return [(agent_name(k), self.states[k]) for k in range(self.cars)]

@@ -56,10 +56,9 @@ class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
 
     def _track_env(self, index: int) -> LaneKeepingEnv:
         if index not in self._envs:
-            scenario = scenario_io.load(self.tracks[index])
-            if self._learned_laps:
-                episode = dataclasses.replace(scenario.episode, learned_laps=self._learned_laps)
-                scenario = dataclasses.replace(scenario, episode=episode)
+            scenario = scenario_io.with_learned_laps(
+                scenario_io.load(self.tracks[index]), self._learned_laps
+            )
             self._envs[index] = LaneKeepingEnv(scenario, **self._options)
         return self._envs[index]
 
