@@ -51,6 +51,7 @@ from lkbench.run.evaluation import EVAL_TERMINATION
 from lkbench.run.rundir import CELL_EVAL, CELL_RUN, EvalDir, RunDir
 from lkbench.scenario import Scenario
 from lkbench.scenario import load as load_scenario
+from lkbench.scenario.tracksets import head, is_track_set, set_sha256, set_slug, track_set
 from lkbench.task.sensors import SENSOR_CONVENTION
 from lkbench.task.termination import termination as termination_scheme
 
@@ -76,8 +77,27 @@ def eval_dir(cell_dir: Path) -> EvalDir:
 
 
 def scenario_name(scenario: str) -> str:
-    """A bundled name as given, a scenario file's stem: what a cell id names."""
+    """A bundled name as given, a scenario file's stem, a track set without brackets
+    (``gen-medium-1000-1010``): what a cell id names."""
+    if is_track_set(scenario):
+        return set_slug(scenario)
     return Path(scenario).stem if scenario.endswith(".xml") else scenario
+
+
+def scenario_and_hash(scenario: str) -> tuple[Scenario, str]:
+    """A cell's scenario (a set's: its first track's, under the set's name) and the
+    SHA-256 of its file (a set's: of all its tracks' files)."""
+    if is_track_set(scenario):
+        first = load_scenario(track_set(scenario)[0])
+        return dataclasses.replace(first, name=scenario), set_sha256(scenario)
+    sc = load_scenario(scenario)
+    return sc, hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
+
+
+def scored_training_tracks(scenario: str, test_tracks: str) -> str:
+    """The tracks of a training set a cell's training score is taken on: its first
+    ones, as many as the held-out set has (``gen-medium[1000:1020]`` of 100)."""
+    return head(scenario, len(track_set(test_tracks)))
 
 
 def identity_digest(identity: dict[str, Any]) -> str:
@@ -108,6 +128,9 @@ class Cell:
     """Training ends with the first episode of the learned laps (the suite's key)."""
     path: str = "reference"
     """The simulation path that runs the cell (``reference`` or ``fast``)."""
+    test_tracks: str | None = None
+    """The held-out track set the cell is scored on (docs/generalization.md)."""
+    test_episodes: int = 1
     contestant_source: str | None = None
     """The spec that finds a contestant from outside lkbench (None: by its name)."""
     protocol: int = PROTOCOL
@@ -131,6 +154,8 @@ class Cell:
 
     def estimate_seconds(self) -> float:
         episodes = self.eval_episodes + self.curve_points * self.curve_episodes
+        if self.test_tracks:  # the held-out set and as many training tracks
+            episodes += 2 * len(track_set(self.test_tracks)) * self.test_episodes
         return estimate_cell_seconds(
             self.algo, self.steps, episodes, self.max_episode_steps, self.path
         )
@@ -164,8 +189,7 @@ def expand(suite: Suite) -> list[Cell]:
 
     cells = []
     for scenario in suite.scenarios:
-        sc = load_scenario(scenario)
-        scenario_sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
+        sc, scenario_sha = scenario_and_hash(scenario)
         rewards = suite.rewards or (DEFAULT_REWARD,)
         for reward, algo in itertools.product(rewards, suite.algorithms):
             for hp in suite.override_sets(algo):
@@ -191,23 +215,28 @@ def _cells_of(
         )
     params = with_budget(params, steps)  # the budget the cell runs
     outside = contestant.identity()  # empty for the built-ins
+    held_out = held_out_config(suite)
     for termination, seed in itertools.product(suite.terminations, suite.seeds):
-        config: dict[str, Any] = {
-            "algo": contestant.name,
-            "scenario": scenario,
-            "termination": termination,
-            "seed": seed,
-            "steps": steps,
-            "reward": reward,
-            "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
-            "learned_laps": suite.learned_laps or sc.episode.learned_laps,
-            "eval_episodes": suite.eval_episodes,
-            "curve_points": suite.curve_points,
-            "curve_episodes": suite.curve_episodes,
-            "hp": hp,
-            "stop_when_learned": suite.stop_when_learned,
-            "path": suite.path,
-        } | ({"contestant_source": contestant.source} if outside else {})
+        config: dict[str, Any] = (
+            {
+                "algo": contestant.name,
+                "scenario": scenario,
+                "termination": termination,
+                "seed": seed,
+                "steps": steps,
+                "reward": reward,
+                "max_episode_steps": suite.max_episode_steps or sc.episode.max_steps,
+                "learned_laps": suite.learned_laps or sc.episode.learned_laps,
+                "eval_episodes": suite.eval_episodes,
+                "curve_points": suite.curve_points,
+                "curve_episodes": suite.curve_episodes,
+                "hp": hp,
+                "stop_when_learned": suite.stop_when_learned,
+                "path": suite.path,
+            }
+            | ({"contestant_source": contestant.source} if outside else {})
+            | held_out
+        )
         identity = (
             config
             | outside
@@ -219,9 +248,17 @@ def _cells_of(
                 "termination_revision": termination_scheme(termination).revision,
                 "eval_termination": EVAL_TERMINATION,
             }
+            | ({"test_tracks_sha256": set_sha256(suite.test_tracks)} if suite.test_tracks else {})
         )
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
+
+
+def held_out_config(suite: Suite) -> dict[str, Any]:
+    """A cell's held-out tracks and episodes (nothing when its suite has none)."""
+    if suite.test_tracks is None:
+        return {}
+    return {"test_tracks": suite.test_tracks, "test_episodes": suite.test_episodes}
 
 
 #: The scripted drivers every suite records on each of its scenarios: the reference rows
@@ -265,7 +302,10 @@ class ReferenceCell:
         return f"{self.driver} (scripted) {self.scenario_name} reference"
 
     def estimate_seconds(self) -> float:
-        return estimate_cell_seconds(self.driver, 0, self.eval_episodes, self.max_episode_steps)
+        tracks = len(track_set(self.scenario)) if is_track_set(self.scenario) else 1
+        return estimate_cell_seconds(
+            self.driver, 0, tracks * self.eval_episodes, self.max_episode_steps
+        )
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self) | {"cell_id": self.cell_id, "kind": "reference"}
@@ -273,9 +313,17 @@ class ReferenceCell:
 
 def reference_cells(suite: Suite) -> list[ReferenceCell]:
     """The suite's reference cells: each scenario (in the suite's order) x each driver,
-    at the cap its training cells run with."""
+    at the cap its training cells run with; with held-out tracks, the scored training
+    tracks of each set and the held-out set instead, ``test_episodes`` a track."""
+    if suite.test_tracks is None:
+        return references_of(
+            suite.name, suite.scenarios, suite.max_episode_steps, suite.eval_episodes,
+            path=suite.path,
+        )  # fmt: skip
+    scored = [scored_training_tracks(s, suite.test_tracks) for s in suite.scenarios]
+    sets = list(dict.fromkeys([*scored, suite.test_tracks]))
     return references_of(
-        suite.name, suite.scenarios, suite.max_episode_steps, suite.eval_episodes, path=suite.path
+        suite.name, sets, suite.max_episode_steps, suite.test_episodes, path=suite.path
     )
 
 
@@ -291,9 +339,8 @@ def references_of(
     the cap of results whose cells ran with another than today's default."""
     cells = []
     for scenario in scenarios:
-        sc = load_scenario(scenario)
+        sc, sha = scenario_and_hash(scenario)
         cap = (caps or {}).get(sc.name) or max_episode_steps or sc.episode.max_steps
-        sha = hashlib.sha256(Path(sc.source).read_bytes()).hexdigest()
         for driver in REFERENCE_DRIVERS:
             identity = code_identity() | {
                 "reference": driver,

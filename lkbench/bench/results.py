@@ -58,6 +58,8 @@ class Run:
     """The learning curve's points (protocol 2): step and evaluation means."""
     curve_points: int = 0
     """The points the curve was asked for (its last is the budget's end)."""
+    generalization: dict[str, Any] | None = None
+    """Its policy's rows on its scored training tracks and on held-out tracks."""
 
     @property
     def key(self) -> tuple[str, str, str, str, str, str]:
@@ -78,8 +80,11 @@ def contestant(algo: str, overrides: str, separator: str = " ") -> str:
 
 
 @cache
-def _backend(scenario: str) -> str:
-    return scenario_io.load(scenario).backend
+def backend_of(scenario: str) -> str:
+    """A scenario's backend (a track set's: its first track's, as all of its tracks')."""
+    from lkbench.scenario.tracksets import is_track_set, track_set
+
+    return scenario_io.load(track_set(scenario)[0] if is_track_set(scenario) else scenario).backend
 
 
 def evaluation_of(record: dict[str, Any]) -> dict[str, float | None]:
@@ -100,7 +105,7 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
     converged = s["converged_episode"] is not None
     return Run(
         scenario=s["scenario"],
-        backend=_backend(cell["scenario"]),
+        backend=backend_of(cell["scenario"]),
         algo=s["algo"],
         termination=s["termination"],
         reward=cell["reward"],
@@ -119,6 +124,7 @@ def run_of(record: dict[str, Any], directory: Path) -> Run:
         protocol=cell.get("protocol", 1),
         curve=tuple(record.get("curve", ())),
         curve_points=cell.get("curve_points", 0),
+        generalization=record.get("generalization"),
     )
 
 

@@ -82,6 +82,11 @@ class Suite:
     path: str = "reference"
     """Which simulation runs the cells: ``reference`` (highway-env and SUMO through
     their APIs, SB3) or ``fast`` (lkbench.fast: batched, compiled)."""
+    test_tracks: str | None = None
+    """A set of held-out tracks (``gen-medium[0:50]``) every cell is scored on besides
+    its own evaluation (docs/generalization.md); None: none."""
+    test_episodes: int = 1
+    """Evaluation episodes on each held-out track (and each training track scored)."""
     source: str = ""
 
     @property
@@ -180,6 +185,8 @@ def load_suite(name_or_path: str | Path) -> Suite:
         stop_when_learned=values.get("stop_when_learned", False),
         reported=values.get("reported", False),
         path=values.get("path", "reference"),
+        test_tracks=values.get("test_tracks"),
+        test_episodes=values.get("test_episodes", 1),
         source=file,
     )
 
@@ -251,10 +258,7 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 except InputError as err:
                     report(key, str(err))
             elif key == "scenarios":
-                try:
-                    resolve(_scenario_ref(item, base))
-                except ScenarioError as err:
-                    report(key, f"scenario {item!r}: {err.problems[0].message}")
+                _check_scenario(item, base, lambda m: report("scenarios", m))
     rewards = values.get("reward")
     if isinstance(rewards, str):
         rewards = [rewards]
@@ -278,7 +282,10 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                 _check_override_sets(
                     algorithm_ref(algo, base), value, lambda m: report("hyperparameters", m)
                 )
-    for key in ("max_episode_steps", "learned_laps", "eval_episodes", "curve_episodes"):
+    _check_tracks(values, report)
+    for key in (
+        "max_episode_steps", "learned_laps", "eval_episodes", "curve_episodes", "test_episodes"
+    ):  # fmt: skip
         value = values.get(key)
         if value is not None and not _is_positive_int(value):
             report(key, f"{key} must be a positive integer, got {value!r}")
@@ -292,6 +299,46 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
         report("path", f"path must be one of {', '.join(PATHS)}, got {values.get('path')!r}")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
+
+
+def _check_scenario(item: str, base: Path, report) -> None:
+    """A bundled scenario, a scenario file or a track set (its slice checked)."""
+    from lkbench.scenario.tracksets import is_track_set, track_set
+
+    try:
+        if is_track_set(item):
+            track_set(item)
+        else:
+            resolve(_scenario_ref(item, base))
+    except ScenarioError as err:
+        report(f"scenario {item!r}: {err.problems[0].message}")
+    except InputError as err:
+        report(str(err))
+
+
+def _check_tracks(values: dict[str, Any], report) -> None:
+    """A track set to train on needs the suite's episode cap (its tracks' own differ);
+    ``test_tracks`` is a track set sharing no track with one trained on."""
+    from lkbench.scenario.tracksets import check_split, is_track_set
+
+    scenarios = values["scenarios"] if isinstance(values["scenarios"], list) else []
+    sets = [s for s in scenarios if isinstance(s, str) and is_track_set(s)]
+    if sets and values.get("max_episode_steps") is None:
+        report("scenarios", f"{sets[0]}: a suite training on a track set gives max_episode_steps")
+    test = values.get("test_tracks")
+    if test is None:
+        return
+    if not isinstance(test, str) or not is_track_set(test):
+        report("test_tracks", f"test_tracks must be a track set (gen-medium[0:50]), got {test!r}")
+        return
+    if len(sets) != len(scenarios):
+        report("test_tracks", "a suite with test_tracks trains on track sets only (one track: "
+               "gen-medium[1000:1001])")  # fmt: skip
+    for spec in sets:
+        try:
+            check_split(spec, test)
+        except InputError as err:
+            report("test_tracks", str(err))
 
 
 def _check_override_sets(algo: str, value: Any, report) -> None:

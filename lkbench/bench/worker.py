@@ -119,10 +119,12 @@ class _Reports:
 
 def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
     """A reference cell's record: its scripted driver through the one evaluation, on
-    the cell's path."""
-    from lkbench.agents.scripted import make_policy, scripted_policy
-    from lkbench.run.evaluation import evaluate
+    the cell's path; on a track set, on each of its tracks (``tracks``: a row each)."""
+    from lkbench.agents.scripted import scripted_policy
+    from lkbench.run.evaluation import episode_means
+    from lkbench.run.generalization import drive_tracks, reference_policy, track_rows
     from lkbench.run.provenance import run_info
+    from lkbench.scenario.tracksets import is_track_set, track_set
     from lkbench.task.env import LaneKeepingEnv
 
     start = time.perf_counter()
@@ -131,22 +133,27 @@ def run_reference(cell: dict[str, Any]) -> dict[str, Any]:
         "max_steps": cell["max_episode_steps"],
         "beams_deg": scripted_policy(cell["driver"]).beams_deg,
     }
-    if cell.get("path") == "fast":
-        from lkbench.fast.env import FastEnv
 
-        env: Any = FastEnv(cell["scenario"], **options)
-    else:
-        env = LaneKeepingEnv(cell["scenario"], **options)
-    policy = make_policy(cell["driver"], env.track, env.scenario.vehicle, cell["seed"])
-    result = evaluate(env, policy, episodes=cell["eval_episodes"])
-    env.close()
-    return {
+    def env_of(scenario: str) -> Any:
+        if cell.get("path") == "fast":
+            from lkbench.fast.env import FastEnv
+
+            return FastEnv(scenario, **options)
+        return LaneKeepingEnv(scenario, **options)
+
+    scenario = cell["scenario"]
+    tracks = track_set(scenario) if is_track_set(scenario) else [scenario]
+    driver = reference_policy(cell["driver"], cell["seed"])
+    results = drive_tracks(driver, tracks, env_of, cell["eval_episodes"])
+    episodes = [row for _, result in results for row in result["per_episode"]]
+    record = {
         "cell_id": cell["cell_id"],
         "cell": cell,
-        "eval": {"mean": result["mean"], "per_episode": result["per_episode"]},
+        "eval": {"mean": episode_means(episodes), "per_episode": episodes},
         "wall_time_s": round(time.perf_counter() - start, 2),
         "run": run_info(),
     }
+    return record | ({"tracks": track_rows(results)} if is_track_set(scenario) else {})
 
 
 def train_config(cell: dict[str, Any], cell_dir: Path):
@@ -189,14 +196,34 @@ def evaluated_record(
     if cell["curve_points"]:
         ended = summary["steps_trained"]
         curve.append(final_row(cell["curve_points"], ended, result, cell["curve_episodes"]))
+    held_out = (
+        {"generalization": scored_on_tracks(cell, run.path)} if cell.get("test_tracks") else {}
+    )
     return {
         "cell_id": cell["cell_id"],
         "cell": cell,
         "summary": summary,
         "eval": {"mean": result["mean"], "per_episode": result["per_episode"]},
         "curve": curve,
+        **held_out,
         "wall_time_s": round(time.perf_counter() - start, 2),
         "run": run_info(),
+    }
+
+
+def scored_on_tracks(cell: dict[str, Any], run: Path) -> dict[str, Any]:
+    """A cell's policy on its scored training tracks and on its held-out tracks: a row
+    per track each (the reference cells hold the reference driver's)."""
+    from lkbench.bench.cells import scored_training_tracks
+    from lkbench.run.generalization import run_on_tracks
+
+    sets = {
+        "train": scored_training_tracks(cell["scenario"], cell["test_tracks"]),
+        "test": cell["test_tracks"],
+    }
+    return {
+        part: {"tracks": spec, "rows": run_on_tracks(run, spec, cell["test_episodes"])}
+        for part, spec in sets.items()
     }
 
 

@@ -205,7 +205,7 @@ def verify(results: ResultsArgument = "results") -> None:
     console.print(
         f"{found.checked} records checked: {len(found.problems)} problems, "
         f"{len(found.orphans)} orphans (lkbench results prune {results}), "
-        f"{len(found.notes)} records of protocol 1 made from uncommitted changes",
+        f"{len(found.notes)} made from uncommitted changes (protocol 1, or marked --allow-dirty)",
         soft_wrap=True,
     )
     if not found.ok:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -28,6 +28,9 @@ from lkbench.cli.common import (
 from lkbench.core.errors import InputError
 from lkbench.run.checkpoints import CHECKPOINT_EVERY_S
 from lkbench.task.rewards import DEFAULT_REWARD, REWARDS
+
+if TYPE_CHECKING:
+    from lkbench.run.rundir import RunDir
 
 #: Evaluation episodes of a run or a submission (on a track set: one a track).
 DEFAULT_EVAL_EPISODES = 3
@@ -343,30 +346,30 @@ def evaluate_run(
         return
     if run_dir is None:
         fail("give a run directory, or --policy SPEC --scenario S")
-    from lkbench.scenario.tracksets import is_track_set
-
-    if scenario is not None and is_track_set(scenario):
-        _evaluate_on_tracks(Path(run_dir), scenario, episodes or 1, out)
-        return
-    episodes = episodes or DEFAULT_EVAL_EPISODES
     from lkbench.core.paths import ensure_writable
     from lkbench.run.evaluation import evaluate
     from lkbench.run.rundir import EvalDir, RunDir
     from lkbench.run.train import load_run
+    from lkbench.scenario.tracksets import is_track_set
 
     run = RunDir(Path(run_dir))
     if not run.finished:
         fail(f"{run.path}: not a finished run directory (no summary.json)")
     with user_errors():
+        bands: dict[str, Any] = {
+            "grip_band": parse_band(grip),
+            "noise_band": parse_band(noise, "--noise"),
+        }
+    if scenario is not None and is_track_set(scenario):
+        if video is not None:
+            fail("--video: a track set is evaluated without videos (give one track)")
+        _evaluate_on_tracks(run, scenario, episodes or 1, out, bands)
+        return
+    episodes = episodes or DEFAULT_EVAL_EPISODES
+    with user_errors():
         if video is not None:
             ensure_writable(Path(video) / "episode-0.mp4")
-        cfg, agent, env = load_run(
-            run.path,
-            scenario,
-            "rgb_array" if video else None,
-            grip_band=parse_band(grip),
-            noise_band=parse_band(noise, "--noise"),
-        )
+        cfg, agent, env = load_run(run.path, scenario, "rgb_array" if video else None, **bands)
     target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
     with user_errors(), step_bar(f"evaluating {run.path}", episodes * env.max_steps) as hook:
         ensure_writable(target.result)
@@ -378,15 +381,13 @@ def evaluate_run(
     console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
 
 
-def _evaluate_on_tracks(run_dir: Path, spec: str, episodes: int, out: str | None) -> None:
+def _evaluate_on_tracks(
+    run: RunDir, spec: str, episodes: int, out: str | None, bands: dict[str, Any]
+) -> None:
     """``eval RUN --scenario gen-medium[0:50]``: the run on every track of the set."""
-    from lkbench.run.generalization import evaluate_on_tracks, set_directory_name
-    from lkbench.run.rundir import RunDir
+    from lkbench.run.generalization import TRACKS_FILE, evaluate_on_tracks, set_directory_name
     from lkbench.scenario.tracksets import track_set
 
-    run = RunDir(run_dir)
-    if not run.finished:
-        fail(f"{run.path}: not a finished run directory (no summary.json)")
     target = Path(out) if out else run.path / set_directory_name(spec)
     with user_errors():
         tracks = track_set(spec)
@@ -394,13 +395,13 @@ def _evaluate_on_tracks(run_dir: Path, spec: str, episodes: int, out: str | None
             task = bar.add_task(f"{spec}: tracks", total=len(tracks), track="")
             result = evaluate_on_tracks(
                 run.path, spec, episodes, target,
-                on_track=lambda name: bar.update(task, advance=1, track=name),
+                on_track=lambda name: bar.update(task, advance=1, track=name), **bands,
             )  # fmt: skip
     console.print(
         f"{run.path} on {spec} ({result['tracks']} tracks, {episodes} episode(s) each): "
-        f"score {result['score_mean']:.2f} of the reference driver's laps (median "
-        f"{result['score_median']:.2f}), a lap on {result['lapped_share']:.0%} of the "
-        f"tracks -> {target / 'tracks.json'}",
+        f"score {result['score_mean']:.2f} of the reference driver's distance on the road "
+        f"(median {result['score_median']:.2f}; at least half of it on "
+        f"{result['half_share']:.0%} of the tracks) -> {target / TRACKS_FILE}",
         soft_wrap=True,
     )
 

@@ -43,8 +43,9 @@ OPPONENT0 = TRACK0 + 19
 SCR_SIZE = OPPONENT0 + 36
 
 #: Causes of an episode's end (``cause`` array); 0: the episode goes on.
-GOES_ON, HORIZONTAL, OUT_OF_TRACK, STUCK, TIME_LIMIT = range(5)
-CAUSES = (None, "horizontal", "out-of-track", "stuck", "time-limit")
+GOES_ON, HORIZONTAL, OUT_OF_TRACK, STUCK, TIME_LIMIT, PARKED = range(6)
+#: PARKED: an env slot not in use (a rotation's env driving another track), not stepped.
+CAUSES = (None, "horizontal", "out-of-track", "stuck", "time-limit", "parked")
 #: Rewards by number (lkbench.task.rewards).
 REWARD_CODES = {"progress": 0, "forward": 1, "centering": 2, "penalised": 3, "penalised-end": 3}
 #: Feature sets by number (lkbench.task.features).
@@ -396,6 +397,8 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
         episode[0], int(episode[1]), episode[2], episode[3], int(episode[4])
     )  # fmt: skip
     for e in prange(car.shape[0]):
+        if cause[e] == PARKED:
+            continue
         steer = min(max(actions[e, 0], -1.0), 1.0)
         accel = min(max(actions[e, 1], 0.0), 1.0)
         brake = min(max(actions[e, 2], 0.0), 1.0)

@@ -8,7 +8,9 @@
   scenario and algorithm (scheme ``none``);
 - ``efficiency.png`` (protocol 2): the learning curves' evaluation laps (fixed
   protocol, scheme ``none``) against environment steps, IQM over seeds with a 95%
-  band, a panel per scenario x reward (rows) and training scheme (columns).
+  band, a panel per scenario x reward (rows) and training scheme (columns);
+- ``generalization.png`` (suites with held-out tracks): the held-out score against
+  the number of training tracks, IQM with a 95% interval per agent.
 
 Which runs are drawn is a rule, not a choice: for the paths, the lowest seed under
 scheme ``none`` whose evaluation completed a lap (tiled: the first of dqn, dqn-noreplay,
@@ -31,6 +33,7 @@ from lkbench.report.leaderboard import Run, contestant
 from lkbench.report.stats import stratified_bootstrap_ci
 from lkbench.run.rundir import read_rows
 from lkbench.scenario.tracks import compiled_track
+from lkbench.scenario.tracksets import is_track_set
 
 SCHEMES = ("none", "stuck", "out-of-track", "out-of-track+stuck")
 #: Arc length (m) shown either side of the tightest curve's apex in paths.png.
@@ -86,7 +89,9 @@ def _path_run(runs: list[Run], algos: tuple[str, ...], scenario: str) -> Run | N
 
 
 def paths_figure(runs: list[Run], out: Path) -> Path | None:
-    """Fig. 2: tiled agent and DDAC through the tightest curve, coloured by steer."""
+    """Fig. 2: tiled agent and DDAC through the tightest curve, coloured by steer (not
+    of a track set: its runs' evaluations drove one of many tracks)."""
+    runs = [r for r in runs if not is_track_set(r.scenario)]
     scenarios = sorted({r.scenario for r in runs})
     pairs = [
         (s, _path_run(runs, ("dqn", "dqn-noreplay", "qlearn"), s), _path_run(runs, ("ddac",), s))
@@ -400,3 +405,32 @@ def _share_learned_panel(
     ax.set_ylabel("seeds that had learned (%)")
     ax.set_title("seeds that had reached the suite's learned laps")
     ax.legend(fontsize=7)
+
+
+def generalization_figure(rows: list[dict[str, Any]], out: Path) -> Path | None:
+    """Held-out score against the number of training tracks (log axis), an IQM line
+    with its interval per agent and scheme, the scripted driver as a dashed line."""
+    trained = [r for r in rows if r["training_tracks"]]
+    if not trained:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=100)
+    lines: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in trained:
+        lines[(r["agent"], r["termination"])].append(r)
+    for (agent, termination), points in sorted(lines.items()):
+        xs = [p["training_tracks"] for p in points]
+        mid = np.array([p["test"][0] for p in points])
+        low = np.array([p["test"][1] for p in points])
+        high = np.array([p["test"][2] for p in points])
+        label = agent if len(lines) == len({a for a, _ in lines}) else f"{agent}, {termination}"
+        ax.errorbar(xs, mid, yerr=[mid - low, high - mid], marker="o", capsize=3, label=label)
+    for r in rows:
+        if not r["training_tracks"]:
+            ax.axhline(r["test"][0], color="grey", linestyle="--", label=r["agent"])
+    ax.set_xscale("log")
+    ax.set_xlabel("training tracks")
+    ax.set_ylabel("score on held-out tracks (IQM)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(plt, fig, out)

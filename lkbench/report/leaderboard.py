@@ -55,12 +55,14 @@ from lkbench.bench.cells import RECORD, Status, is_reference, status
 from lkbench.bench.results import (
     EVAL_METRICS,
     Run,
+    backend_of,
     contestant,
     evaluation_of,
     run_of,
 )
 from lkbench.core.jsonio import read_json
 from lkbench.report.stats import iqm, stratified_bootstrap_ci
+from lkbench.scenario.tracksets import is_track_set
 from lkbench.task.lane_metrics import LANE_METRICS
 
 COLUMNS = (
@@ -231,12 +233,14 @@ def submitted_provenance(records: list[dict[str, Any]]) -> dict[str, list[str]]:
 def evaluation_row(record: dict[str, Any], algorithm: str) -> dict[str, Any]:
     """A leaderboard row of a record that holds an evaluation and no training."""
     cell = record["cell"]
-    scenario = scenario_io.load(cell["scenario"])
+    name = cell["scenario"]  # a track set's name as it is
+    if not is_track_set(name):
+        name = scenario_io.load(name).name
     evaluation = evaluation_of(record)
     row: dict[str, Any] = dict.fromkeys(COLUMNS)
     row.update(
-        scenario=scenario.name,
-        backend=scenario.backend,
+        scenario=name,
+        backend=backend_of(cell["scenario"]),
         algorithm=algorithm,
         termination=cell["termination"],
         reward="-",

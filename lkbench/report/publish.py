@@ -27,9 +27,11 @@ from lkbench.report.equivalence import equivalence_page
 from lkbench.report.figures import (
     convergence_figure,
     efficiency_figure,
+    generalization_figure,
     learning_figure,
     paths_figure,
 )
+from lkbench.report.generalization import generalization_rows, generalization_section
 from lkbench.report.leaderboard import (
     SuiteResults,
     aggregate,
@@ -114,6 +116,7 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
         *lane_keeping_section(rows),
+        *generalization_section(generalization_rows(suite.runs, suite.references)),
         *(
             [
                 "## The paper's claims",
@@ -188,6 +191,12 @@ def suite_figures(suite: SuiteResults, rows: list[dict[str, Any]], out: Path) ->
         ("learning", lambda path: learning_figure(suite.runs, path)),
         ("efficiency", lambda path: efficiency_figure(suite.runs, path)),
         ("paths", lambda path: paths_figure(suite.runs, path)),
+        (
+            "generalization",
+            lambda path: generalization_figure(
+                generalization_rows(suite.runs, suite.references), path
+            ),
+        ),
     ]
     for kind, draw in drawn:
         path = out / f"{suite.name}-{kind}.png"

@@ -23,9 +23,10 @@ import numpy as np
 from lkbench.agents.discovery import resolve
 from lkbench.core.errors import InputError
 from lkbench.core.jsonio import write_json
-from lkbench.fast.env import FastEnv, FastVecEnv
+from lkbench.fast.env import FastVecEnv
 from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
 from lkbench.fast.learners import batch_learner
+from lkbench.fast.rotation import FastRotationVecEnv
 from lkbench.run.curve import CurvePoints, curve_steps
 from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.provenance import run_info
@@ -35,10 +36,12 @@ from lkbench.run.train import (
     EpisodeRows,
     TrainConfig,
     episode_row,
+    make_env,
     resolved_config,
     run_scenario,
     run_summary,
 )
+from lkbench.scenario.tracksets import is_track_set, track_set
 
 #: What the runs of one batch share (everything but seed, scheme and directory).
 SHARED = (
@@ -62,6 +65,20 @@ def check_batch(configs: Sequence[TrainConfig]) -> None:
             raise InputError("the fast path has no stop_when_learned and no TensorBoard")
 
 
+def batch_env(first: TrainConfig, terminations: list[str]) -> FastVecEnv | FastRotationVecEnv:
+    """The batch's envs: one scenario's, or (a track set) each env on its rotation."""
+    options: dict[str, Any] = {
+        "termination": terminations, "reward": first.reward, "features": first.features,
+        "max_steps": first.max_episode_steps,
+    }  # fmt: skip
+    if is_track_set(first.scenario):
+        return FastRotationVecEnv(
+            track_set(first.scenario), len(terminations), first.scenario, first.learned_laps,
+            **options,
+        )  # fmt: skip
+    return FastVecEnv(run_scenario(dataclasses.asdict(first)), len(terminations), **options)
+
+
 def train_batch(
     configs: Sequence[TrainConfig],
     on_step: Callable[[int, list[Convergence]], None] | None = None,
@@ -69,11 +86,8 @@ def train_batch(
     """Train every run of ``configs`` at once on the fast path; their summaries."""
     check_batch(configs)
     first = configs[0]
-    sc = run_scenario(dataclasses.asdict(first))
-    vec = FastVecEnv(
-        sc, len(configs), [c.termination for c in configs], first.reward, first.features,
-        first.max_episode_steps,
-    )  # fmt: skip
+    vec = batch_env(first, [c.termination for c in configs])
+    sc = vec.scenario
     contestant = resolve(first.algo)
     if contestant.identity():
         raise InputError(
@@ -99,10 +113,9 @@ def train_batch(
         else []
     )
     # scheme none, for the curves; its feature names and tiles make each saved agent
-    eval_env = FastEnv(
-        sc, termination=EVAL_TERMINATION, reward=first.reward, features=first.features,
-        max_steps=first.max_episode_steps,
-    )  # fmt: skip
+    eval_env = make_env(
+        dataclasses.asdict(first) | {"termination": EVAL_TERMINATION, "path": "fast"}
+    )
     metrics = new_metrics(len(configs))
     policy_dt = sc.episode.policy_dt
     episodes = [0] * len(configs)

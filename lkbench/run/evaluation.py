@@ -72,17 +72,20 @@ class LaneRecorder:
 
     def __init__(self, track: Any) -> None:
         self.track = track
-        self.rows: list[tuple[float, float, float, float, float, float]] = []
+        self.rows: list[tuple[float, float, float, float, float, float, float]] = []
 
     def add(self, state: SCRState) -> None:
         half = 0.5 * float(self.track.widths[self.track.index_at(state.distFromStart)])
-        self.rows.append((state.trackPos, half, state.speedX, state.speedY, state.yaw, state.angle))
+        self.rows.append(
+            (state.trackPos, half, state.speedX, state.speedY, state.yaw, state.angle,
+             state.distRaced)
+        )  # fmt: skip
 
     def metrics(self, dt: float) -> dict[str, float | None]:
         if not self.rows:
             return dict.fromkeys(LANE_METRICS)
-        track_pos, half, speed_x, speed_y, yaw, angle = np.array(self.rows).T
-        return lane_keeping_metrics(track_pos, half, speed_x, speed_y, yaw, dt, angle)
+        track_pos, half, speed_x, speed_y, yaw, angle, raced = np.array(self.rows).T
+        return lane_keeping_metrics(track_pos, half, speed_x, speed_y, yaw, dt, angle, raced)
 
 
 def run_episode(

@@ -112,20 +112,20 @@ def make_env(
         "max_steps": c.get("max_episode_steps"),
     }
     bands: dict[str, Any] = {"grip_band": c.get("grip_band"), "noise_band": c.get("noise_band")}
-    if is_track_set(target):
-        if c.get("path") == "fast":
-            raise InputError(f"{target}: track sets train on the reference path only")
-        return TrackRotation(  # type: ignore[return-value]  # the same interface
-            track_set(target), target, c.get("learned_laps"), **options, **bands
-        )
-    sc = run_scenario(c, scenario)
+    make: Any = LaneKeepingEnv
     if c.get("path") == "fast":  # a run the fast path trained is driven on it
         from lkbench.fast.env import FastEnv
 
         if any(bands.values()):
             raise InputError("grip and noise bands are on the reference path only")
-        return FastEnv(sc, **options)  # type: ignore[return-value]  # the same interface
-    return LaneKeepingEnv(sc, render_mode=render_mode, **options, **bands)
+        make, bands = FastEnv, {}
+    if is_track_set(target):
+        return TrackRotation(  # type: ignore[return-value]  # the same interface
+            track_set(target), target, c.get("learned_laps"), make, **options, **bands
+        )
+    if make is LaneKeepingEnv:
+        bands["render_mode"] = render_mode
+    return make(run_scenario(c, scenario), **options, **bands)
 
 
 class EpisodeRows:

@@ -20,6 +20,7 @@ training set and a test set that share a track.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import tempfile
@@ -82,6 +83,29 @@ def track_set(spec: str) -> list[str]:
     if not first < end or end - first > MAX_SET:
         raise InputError(f"{spec}: a set is 1 to {MAX_SET} seeds, FIRST < END")
     return [f"gen-{difficulty}-{seed}{sumo}" for seed in range(first, end)]
+
+
+def set_slug(spec: str) -> str:
+    """A set's name without brackets, for ids and paths: ``gen-medium-0-50``."""
+    return spec.replace("[", "-").replace(":", "-").rstrip("]")
+
+
+def head(spec: str, count: int) -> str:
+    """The set of a set's first ``count`` tracks (all of them when it has fewer)."""
+    match = TRACK_SET.fullmatch(spec)
+    if match is None:
+        raise InputError(f"{spec}: not a track set")
+    first, end = int(match.group(3)), int(match.group(4))
+    return f"{spec[: spec.index('[')]}[{first}:{min(end, first + count)}]"
+
+
+def set_sha256(spec: str) -> str:
+    """The SHA-256 over the SHA-256 of every track file of a set, in the set's order:
+    what a cell that trains or is scored on the set hashes."""
+    digest = hashlib.sha256()
+    for name in track_set(spec):
+        digest.update(hashlib.sha256(generated_file(name).read_bytes()).digest())
+    return digest.hexdigest()
 
 
 def check_split(train: str, test: str) -> None:

@@ -24,7 +24,11 @@ Computed on an evaluation episode's states, one every policy step (dt):
   acceleration (LDLJ-A, Balasubramanian et al. 2015, as Learn-to-Race applies it):
   -ln(T / a_peak^2 * integral of (da/dt)^2 dt); higher (less negative) is smoother.
   Learn-to-Race reports ln of the same quantity (the opposite sign) of the IMU's
-  acceleration less gravity; lkbench has no gravity in its horizontal model.
+  acceleration less gravity; lkbench has no gravity in its horizontal model;
+- ``distance_on_road_m``: the distance raced before the car's centre first left the
+  road (|trackPos| > 1), the whole distance when it never did: the route completion
+  MetaDrive and Learn-to-Race score generalisation by, in metres (under scheme none an
+  evaluation drives on off the road, so the distance it raced says nothing alone).
 
 Derivatives are central differences (``numpy.gradient``), so a sine offset or a
 steady circle gives the values of its formulas (tests/task/test_lane_metrics.py).
@@ -52,10 +56,12 @@ def lane_keeping_metrics(
     yaw: np.ndarray,
     dt: float,
     angle: np.ndarray | None = None,
+    dist_raced_m: np.ndarray | None = None,
 ) -> dict[str, float | None]:
     """The metrics of one episode's per-step values (see the module docstring);
     ``angle``: SCR's angle of the car to the road (rad), for the corners' positions
-    (None: the car along the road)."""
+    (None: the car along the road); ``dist_raced_m``: SCR's distRaced after each step
+    (None: no ``distance_on_road_m``)."""
     half = np.asarray(half_width_m, float)
     offset = np.asarray(track_pos, float) * half
     edge = half - np.abs(offset) - CAR_WIDTH / 2.0
@@ -71,6 +77,7 @@ def lane_keeping_metrics(
         "iso_jerk_share": None,
         "admissibility": _admissibility(offset, half, relative),
         "movement_smoothness": None,
+        "distance_on_road_m": _distance_on_road(track_pos, dist_raced_m),
     }
     if len(offset) < 3:
         return metrics  # too few steps for derivatives
@@ -106,6 +113,18 @@ def _admissibility(offset: np.ndarray, half: np.ndarray, angle: np.ndarray) -> f
     return float(1.0 - np.sqrt(np.mean(out)))
 
 
+def _distance_on_road(track_pos: np.ndarray, dist_raced_m: np.ndarray | None) -> float | None:
+    """distRaced at the last step before the first with |trackPos| > 1 (0 when the
+    first step left the road), the last distRaced when none did."""
+    if dist_raced_m is None:
+        return None
+    off = np.flatnonzero(np.abs(np.asarray(track_pos, float)) > 1.0)
+    raced = np.asarray(dist_raced_m, float)
+    if not len(off):
+        return float(raced[-1])
+    return float(raced[off[0] - 1]) if off[0] > 0 else 0.0
+
+
 def log_dimensionless_jerk(acceleration: np.ndarray, dt: float) -> float | None:
     """LDLJ-A of an acceleration profile sampled every ``dt``: -ln(T / peak^2 *
     sum((diff(a) / dt)^2) * dt), T the profile's duration (its samples times dt, as the
@@ -131,5 +150,5 @@ def _moving_mean(values: np.ndarray, window: int) -> np.ndarray:
 LANE_METRICS = (
     "rms_offset_m", "max_offset_m", "min_edge_distance_m", "min_tlc_s", "max_lateral_accel",
     "max_lateral_jerk", "iso_accel_share", "iso_jerk_share", "admissibility",
-    "movement_smoothness",
+    "movement_smoothness", "distance_on_road_m",
 )  # fmt: skip

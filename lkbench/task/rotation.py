@@ -16,7 +16,7 @@ is reproducible from its one seed, as gymnasium's convention asks.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -28,7 +28,8 @@ from lkbench.task.env import LaneKeepingEnv
 
 
 class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
-    """Episode k on ``tracks[k % len(tracks)]``; ``options`` go to every track's env;
+    """Episode k on ``tracks[k % len(tracks)]``; ``options`` go to every track's env,
+    made by ``make(scenario, **options)`` (LaneKeepingEnv; the fast path's FastEnv);
     ``name`` is the set's (``gen-medium[1000:1100]``), what ``scenario.name`` says, and
     ``learned_laps`` overrides every track's."""
 
@@ -39,6 +40,7 @@ class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
         tracks: Sequence[str],
         name: str | None = None,
         learned_laps: int | None = None,
+        make: Callable[..., Any] = LaneKeepingEnv,
         **options: Any,
     ) -> None:
         if not tracks:
@@ -46,7 +48,7 @@ class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
         self.tracks = list(tracks)
         self.name = name or f"{tracks[0]} and {len(tracks) - 1} more"
         self._learned_laps = learned_laps
-        self._options = options
+        self._options, self._make = options, make
         self._envs: dict[int, LaneKeepingEnv] = {}
         self._seeded: set[int] = set()
         self._episodes = 0
@@ -59,7 +61,7 @@ class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
             scenario = scenario_io.with_learned_laps(
                 scenario_io.load(self.tracks[index]), self._learned_laps
             )
-            self._envs[index] = LaneKeepingEnv(scenario, **self._options)
+            self._envs[index] = self._make(scenario, **self._options)
         return self._envs[index]
 
     # What training reads of its env: the current track's, under the set's name.

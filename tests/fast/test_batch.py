@@ -192,3 +192,32 @@ def test_a_batched_sac_agent_exports_the_policy_it_learned(tmp_path):
         0,
     ]
     np.testing.assert_allclose(agent.act(obs), expected, atol=1e-5)
+
+
+def test_a_batch_on_a_track_set_learns_what_the_reference_rotation_learns(tmp_path, monkeypatch):
+    """Three generated tracks in rotation, two seeds under two schemes: every env of the
+    batch drives its own rotation (episodes end at different steps, so the envs are on
+    different tracks at once), and each run's episodes, curve and table equal the
+    reference trainer's TrackRotation of the same configuration, to the last bit."""
+    monkeypatch.setenv("LKBENCH_CACHE", str(tmp_path / "cache"))
+
+    def make_config(t: str, s: int) -> TrainConfig:
+        out = tmp_path / f"fast-{t}-{s}"
+        return TrainConfig("qlearn", "gen-easy[1000:1003]", out, termination=t, seed=s,
+                           steps=1200, max_episode_steps=150, curve_points=2)  # fmt: skip
+
+    configs = [make_config(t, s) for t in ("none", "out-of-track") for s in (0, 1)]
+    train_batch(configs)
+    tracks_driven = set()
+    for config in configs:
+        reference = dataclasses.replace(config, out=tmp_path / f"ref-{config.out.name}")
+        train(reference)
+        rows = episode_rows(config.out)
+        assert rows == episode_rows(reference.out) and len(rows) >= 8
+        assert read_curve(RunDir(config.out).curve) == read_curve(RunDir(reference.out).curve)
+        tables = [np.load(c.out / "qlearn.npz")["weights"] for c in (config, reference)]
+        assert np.array_equal(*tables)
+        summary = read_json(RunDir(config.out).summary)
+        assert summary["scenario"] == "gen-easy[1000:1003]"
+        tracks_driven.add(tuple(r["distance_m"] for r in rows[:3]))
+    assert len(tracks_driven) > 1  # the runs differ: not one run copied four times

@@ -26,13 +26,16 @@ def test_train_on_a_track_set_then_score_on_held_out_tracks(tmp_path, monkeypatc
     result = json.loads((run / "eval-gen-easy-0-2" / "tracks.json").read_text())
     assert [row["track"] for row in result["per_track"]] == ["gen-easy-0", "gen-easy-1"]
     for row in result["per_track"]:
-        assert row["reference_laps"] >= 1  # a generated track is one the reference laps
-        assert row["score"] == pytest.approx(row["laps"] / row["reference_laps"])
+        reference = row["reference_distance_on_road_m"]
+        assert reference > 100.0  # the reference driver stays on a generated track
+        assert row["score"] == pytest.approx(row["distance_on_road_m"] / reference)
     assert result["score_mean"] == pytest.approx(
         sum(row["score"] for row in result["per_track"]) / 2
     )
     refused = invoke("eval", str(run), "--scenario", "gen-easy[3:3]")
     assert refused.returncode == 2 and "FIRST < END" in refused.stderr
+    no_video = invoke("eval", str(run), "--scenario", "gen-easy[0:2]", "--video", str(tmp_path))
+    assert no_video.returncode == 2 and "--video" in no_video.stderr
 
 
 @pytest.mark.slow

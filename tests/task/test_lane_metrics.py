@@ -97,3 +97,21 @@ def test_movement_smoothness_is_the_log_dimensionless_jerk_of_the_acceleration()
         STILL, HALF, np.full_like(T, 90.0), STILL, 0.05 * np.sin(omega * T), DT
     )
     assert weave["movement_smoothness"] is not None and weave["movement_smoothness"] < 0
+
+
+def test_distance_on_road_stops_at_the_first_step_off_the_road():
+    """distRaced of the last step on the road: 10 m a step, off from the fourth step
+    (index 3) on, so 30 m; never off: the whole distance; off at once: 0."""
+    raced = 10.0 * np.arange(1, 7)
+    off_later = np.array([0.0, 0.5, 0.9, 1.1, 0.2, 0.0])
+    m = lane_keeping_metrics(off_later, np.ones(6), *np.zeros((3, 6)), DT, dist_raced_m=raced)
+    assert m["distance_on_road_m"] == pytest.approx(30.0)
+    never = lane_keeping_metrics(np.zeros(6), np.ones(6), *np.zeros((3, 6)), DT, dist_raced_m=raced)
+    assert never["distance_on_road_m"] == pytest.approx(60.0)
+    at_once = np.full(6, -1.5)
+    first = lane_keeping_metrics(at_once, np.ones(6), *np.zeros((3, 6)), DT, dist_raced_m=raced)
+    assert first["distance_on_road_m"] == 0.0
+    assert (
+        lane_keeping_metrics(off_later, np.ones(6), *np.zeros((3, 6)), DT)["distance_on_road_m"]
+        is None
+    )

@@ -1,0 +1,141 @@
+"""The generalization leaderboard: how far each agent transfers to tracks it never saw.
+
+From the records only (publishing never simulates): a cell with held-out tracks holds
+its policy's row on each of its scored training tracks and of the held-out tracks
+(:func:`lkbench.bench.worker.scored_on_tracks`), its suite's reference cells the
+centerline driver's on the same tracks and episodes. A track's score is the policy's
+distance on the road over the reference driver's (:func:`lkbench.run.generalization.
+scores`), a cell's score on a set the mean over its tracks, and its **generalisation
+gap** its training-track score less its held-out score. Per agent, training set and
+scheme: IQM over seeds with a 95% stratified bootstrap interval (one task: the seeds),
+and the scripted SimpleDriver's held-out score as a reference row (it learns nothing,
+so its gap is what the tracks alone make).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Any
+
+import numpy as np
+
+from lkbench.bench.results import Run
+from lkbench.report.stats import stratified_bootstrap_ci
+from lkbench.run.generalization import REFERENCE_DRIVER, scores
+from lkbench.scenario.tracksets import track_set
+
+#: The scripted driver shown beside the agents (it plans on each track: no training).
+SCRIPTED_ROW = "scr-simple"
+#: The table's score columns: (heading, the row's key).
+SCORE_COLUMNS = (
+    ("score on its training tracks", "train"),
+    ("score on held-out tracks", "test"),
+    ("gap (training - held-out)", "gap"),
+)
+
+
+def reference_distances(references: list[dict[str, Any]], driver: str) -> dict[str, list[dict]]:
+    """A driver's rows by track set, from the reference records that drove sets."""
+    return {
+        record["cell"]["scenario"]: record["tracks"]
+        for record in references
+        if record["cell"]["driver"] == driver and "tracks" in record
+    }
+
+
+def cell_scores(run: Run, reference: dict[str, list[dict]]) -> dict[str, float] | None:
+    """A cell's mean score on its scored training tracks and on the held-out ones, and
+    the gap; None when the reference driver's rows of either set are not recorded."""
+    if run.generalization is None:
+        return None
+    means = {}
+    for part in ("train", "test"):
+        scored = run.generalization[part]
+        rows = reference.get(scored["tracks"])
+        if rows is None:
+            return None
+        means[part] = float(np.mean(scores(scored["rows"], rows)))
+    return means | {"gap": means["train"] - means["test"]}
+
+
+def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """A row per agent, training set and scheme (IQM [low, high] of each score column
+    over seeds), then the scripted driver's row per held-out set; empty when no run has
+    held-out tracks."""
+    reference = reference_distances(references, REFERENCE_DRIVER)
+    groups: dict[tuple[str, str, str], list[dict[str, float]]] = defaultdict(list)
+    test_sets: set[str] = set()
+    for run in runs:
+        if run.generalization is not None:
+            test_sets.add(run.generalization["test"]["tracks"])
+        scored = cell_scores(run, reference)
+        if scored is not None:
+            groups[(run.contestant, run.scenario, run.termination)].append(scored)
+    rows = []
+    for (agent, scenario, termination), cells in sorted(
+        groups.items(), key=lambda item: (item[0][0], len(track_set(item[0][1])), item[0][2])
+    ):
+        row: dict[str, Any] = {
+            "agent": agent, "training_tracks": len(track_set(scenario)), "scenario": scenario,
+            "termination": termination, "seeds": len(cells),
+        }  # fmt: skip
+        for _, key in SCORE_COLUMNS:
+            row[key] = stratified_bootstrap_ci([[c[key] for c in cells]])
+        rows.append(row)
+    scripted = reference_distances(references, SCRIPTED_ROW)
+    for test in sorted(test_sets):
+        if test in scripted and test in reference:
+            value = float(np.mean(scores(scripted[test], reference[test])))
+            rows.append(
+                {
+                    "agent": f"{SCRIPTED_ROW} (scripted)", "training_tracks": 0,
+                    "scenario": "-", "termination": "-", "seeds": 1,
+                    "train": None, "test": (value, value, value), "gap": None,
+                }
+            )  # fmt: skip
+    return rows
+
+
+def generalization_table(rows: list[dict[str, Any]]) -> str:
+    """The rows as a Markdown table."""
+    header = "| agent | training tracks | scheme | seeds | " + " | ".join(
+        heading for heading, _ in SCORE_COLUMNS
+    )
+    lines = [header + " |", "|" + "---|" * (4 + len(SCORE_COLUMNS))]
+    for r in rows:
+        cells = [_interval(r[key]) for _, key in SCORE_COLUMNS]
+        tracks = r["training_tracks"] or "-"
+        lines.append(
+            f"| {r['agent']} | {tracks} | {r['termination']} | {r['seeds']} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    return "\n".join(lines)
+
+
+def _interval(value: tuple[float, float, float] | None) -> str:
+    if value is None:
+        return "-"
+    point, low, high = value
+    if low == high:
+        return f"{point:.2f}"
+    return f"{point:.2f} [{low:.2f}, {high:.2f}]"
+
+
+def generalization_section(rows: list[dict[str, Any]]) -> list[str]:
+    """The table under its heading, or nothing when the suite has no held-out tracks."""
+    if not rows:
+        return []
+    return [
+        "## Generalization",
+        "",
+        generalization_table(rows),
+        "",
+        "A track's score is the policy's distance on the road (before it first left it) "
+        f"over the {REFERENCE_DRIVER} reference driver's on the same episodes (scheme none, "
+        "the fixed seeds, the suite's episode cap); a cell's score on a set is the mean "
+        "over the set's tracks; the gap is its score on its training tracks (the first "
+        "ones, as many as the held-out set has) less its score on the held-out tracks. "
+        "IQM over seeds with a 95% stratified bootstrap interval; docs/generalization.md.",
+        "",
+    ]
