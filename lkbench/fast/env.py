@@ -37,7 +37,31 @@ from lkbench.task.termination import termination as termination_scheme
 from lkbench.world.spec import beams_problem
 
 
-class FastVecEnv:
+class BatchEnv:
+    """What every batch of envs offers besides ``reset_env`` and ``step``: the
+    observations, rewards and cause codes of the last step, a reset of all envs, and
+    the step's result from the cause codes."""
+
+    obs: np.ndarray
+    reward: np.ndarray
+    cause: np.ndarray
+
+    def reset_env(self, e: int, seed: int | None = None) -> np.ndarray:
+        raise NotImplementedError
+
+    def reset(self, seeds: list[int | None]) -> np.ndarray:
+        for e, seed in enumerate(seeds):
+            self.reset_env(e, seed)
+        return self.obs
+
+    def _outcome(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(obs, reward, terminated, truncated, cause codes) of the last step."""
+        ended = self.cause != k.GOES_ON
+        truncated = self.cause == k.TIME_LIMIT
+        return self.obs, self.reward, ended & ~truncated, truncated, self.cause
+
+
+class FastVecEnv(BatchEnv):
     """``num_envs`` independent envs of one scenario, one compiled step for all.
 
     ``reset_env(e, seed)`` starts env e's next episode (a seed starts its generator
@@ -176,11 +200,6 @@ class FastVecEnv:
         self.cause[e] = k.GOES_ON
         return self.obs[e]
 
-    def reset(self, seeds: list[int | None]) -> np.ndarray:
-        for e, seed in enumerate(seeds):
-            self.reset_env(e, seed)
-        return self.obs
-
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -195,9 +214,7 @@ class FastVecEnv:
             self._beams, self._ux, self._uy, self._vehicle, self._pv, self._upshift,
             self._ratios, self._episode, self._task, self.scr, self.obs, self.reward, self.cause,
         )  # fmt: skip
-        ended = self.cause != k.GOES_ON
-        truncated = self.cause == k.TIME_LIMIT
-        return self.obs, self.reward, ended & ~truncated, truncated, self.cause
+        return self._outcome()
 
     def state(self, e: int) -> SCRState:
         """Env e's SCR state now, as the reference env's ``info["scr"]``."""

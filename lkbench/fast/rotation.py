@@ -23,11 +23,11 @@ import numpy as np
 
 from lkbench import scenario as scenario_io
 from lkbench.fast import kernels as k
-from lkbench.fast.env import FastVecEnv
+from lkbench.fast.env import BatchEnv, FastVecEnv
 from lkbench.scenario import Scenario
 
 
-class FastRotationVecEnv:
+class FastRotationVecEnv(BatchEnv):
     """``num_envs`` envs, each on its own rotation of ``tracks`` (see the module
     docstring); ``name`` is the set's, what ``scenario.name`` says; ``options`` go to
     every track's FastVecEnv (termination, reward, features, max_steps)."""
@@ -94,11 +94,6 @@ class FastRotationVecEnv:
         self.scr[e], self.cause[e] = vec.scr[e], vec.cause[e]
         return self.obs[e]
 
-    def reset(self, seeds: list[int | None]) -> np.ndarray:
-        for e, seed in enumerate(seeds):
-            self.reset_env(e, seed)
-        return self.obs
-
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -109,6 +104,4 @@ class FastRotationVecEnv:
             mine = self.current == index
             self.obs[mine], self.scr[mine] = vec.obs[mine], vec.scr[mine]
             self.reward[mine], self.cause[mine] = vec.reward[mine], vec.cause[mine]
-        ended = self.cause != k.GOES_ON
-        truncated = self.cause == k.TIME_LIMIT
-        return self.obs, self.reward, ended & ~truncated, truncated, self.cause
+        return self._outcome()
