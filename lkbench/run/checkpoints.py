@@ -77,8 +77,9 @@ class Checkpointer:
         self.every_s = every_s
         self._last = time.monotonic()
         self._pending: CheckpointState | None = None
-        self.enabled = checkpointable(agent)
-        """False for a contestant whose agents cannot be checkpointed: none is taken."""
+        self.enabled = checkpointable(agent) and getattr(env, "resumable", True)
+        """False for a contestant whose agents cannot be checkpointed, or an env whose
+        state a checkpoint does not hold (a track rotation): none is taken."""
 
     def after_step(self, step: int, log: Any) -> None:
         """``log``: the run's EpisodeLog (episodes so far, whether this step ended one,

@@ -34,6 +34,10 @@ class TrackRotation(gym.Env[np.ndarray, np.ndarray]):
     ``learned_laps`` overrides every track's."""
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012
+    resumable = False
+    """A checkpoint keeps one generator's state, not the rotation's episode count and
+    each track's generator: a run on a rotation takes no checkpoints (a killed one
+    starts again), so that its episodes are always an uninterrupted run's."""
 
     def __init__(
         self,

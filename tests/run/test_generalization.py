@@ -56,3 +56,28 @@ def test_train_on_grip_and_noise_bands_and_evaluate_on_held_out_ones(tmp_path):
     assert nominal.returncode == 0 and held_out.returncode == 0, held_out.stderr
     bad = invoke("eval", str(run), "--grip", "slippery")
     assert bad.returncode == 2 and "--grip slippery" in bad.stderr
+
+
+def test_a_run_on_a_track_rotation_takes_no_checkpoints(tmp_path, monkeypatch):
+    """A checkpoint keeps one generator, not the rotation's place and its tracks'
+    generators: a resumed rotation would not be the uninterrupted run, so none is taken
+    (a killed run on a set starts again); a single track's run takes them."""
+    from lkbench.run.checkpoints import Checkpointer
+    from lkbench.task.env import LaneKeepingEnv
+    from lkbench.task.rotation import TrackRotation
+
+    monkeypatch.setenv("LKBENCH_CACHE", str(tmp_path / "cache"))
+
+    class Checkpointable:
+        def save_checkpoint(self, path): ...
+
+        def restore_checkpoint(self, path): ...
+
+    rotation = TrackRotation(["gen-easy-1000", "gen-easy-1001"])
+    single = LaneKeepingEnv("racetrack")
+    try:
+        assert not Checkpointer(tmp_path, Checkpointable(), rotation, 0.0).enabled
+        assert Checkpointer(tmp_path, Checkpointable(), single, 0.0).enabled
+    finally:
+        rotation.close()
+        single.close()
