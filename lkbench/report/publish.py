@@ -209,7 +209,10 @@ def suite_figures(suite: SuiteResults, rows: list[dict[str, Any]], out: Path) ->
 
 
 def claims_of(suite: SuiteResults) -> list[ClaimResult]:
-    """The suite's claims; no verdicts while it is partial."""
+    """The suite's claims; no verdicts while it is partial; none for a generalization
+    suite (its cells train on track sets: not the paper's experiment)."""
+    if suite.suite.get("test_tracks"):
+        return []
     return withheld_while_partial(evaluate_claims(suite.runs), len(suite.runs), suite.cells)
 
 

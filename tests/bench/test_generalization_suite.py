@@ -105,6 +105,7 @@ def test_a_generalization_suite_runs_records_and_publishes(tmp_path):
     assert published.returncode == 0, published.stderr
     page = (out / "gen.md").read_text()
     assert "## Generalization" in page and "scr-simple (scripted)" in page
+    assert "## The paper's claims" not in page  # not the paper's experiment
     assert (out / "gen-generalization.png").is_file()
 
 
