@@ -131,6 +131,10 @@ class Cell:
     test_tracks: str | None = None
     """The held-out track set the cell is scored on (docs/generalization.md)."""
     test_episodes: int = 1
+    grip_band: tuple[float, float] | None = None
+    """Each training episode's grip drawn from this band (None: the scenario's)."""
+    test_grip_band: tuple[float, float] | None = None
+    """A held-out grip band the held-out tracks are also scored under."""
     contestant_source: str | None = None
     """The spec that finds a contestant from outside lkbench (None: by its name)."""
     protocol: int = PROTOCOL
@@ -154,8 +158,9 @@ class Cell:
 
     def estimate_seconds(self) -> float:
         episodes = self.eval_episodes + self.curve_points * self.curve_episodes
-        if self.test_tracks:  # the held-out set and as many training tracks
-            episodes += 2 * len(track_set(self.test_tracks)) * self.test_episodes
+        if self.test_tracks:  # the held-out set (each band) and as many training tracks
+            sets = 3 if self.test_grip_band else 2
+            episodes += sets * len(track_set(self.test_tracks)) * self.test_episodes
         return estimate_cell_seconds(
             self.algo, self.steps, episodes, self.max_episode_steps, self.path
         )
@@ -255,10 +260,13 @@ def _cells_of(
 
 
 def held_out_config(suite: Suite) -> dict[str, Any]:
-    """A cell's held-out tracks and episodes (nothing when its suite has none)."""
-    if suite.test_tracks is None:
-        return {}
-    return {"test_tracks": suite.test_tracks, "test_episodes": suite.test_episodes}
+    """A cell's training grip band, held-out tracks, episodes and grip band (only the
+    keys its suite gives: other cells' ids stay as they were)."""
+    config: dict[str, Any] = {"grip_band": suite.grip_band}
+    if suite.test_tracks is not None:
+        config |= {"test_tracks": suite.test_tracks, "test_episodes": suite.test_episodes}
+        config["test_grip_band"] = suite.test_grip_band
+    return {key: value for key, value in config.items() if value is not None}
 
 
 #: The scripted drivers every suite records on each of its scenarios: the reference rows

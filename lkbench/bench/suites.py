@@ -87,6 +87,10 @@ class Suite:
     its own evaluation (docs/generalization.md); None: none."""
     test_episodes: int = 1
     """Evaluation episodes on each held-out track (and each training track scored)."""
+    grip_band: tuple[float, float] | None = None
+    """Each training episode's tyre grip drawn from this band (None: the scenario's)."""
+    test_grip_band: tuple[float, float] | None = None
+    """A held-out grip band the held-out tracks are also scored under."""
     source: str = ""
 
     @property
@@ -187,6 +191,8 @@ def load_suite(name_or_path: str | Path) -> Suite:
         path=values.get("path", "reference"),
         test_tracks=values.get("test_tracks"),
         test_episodes=values.get("test_episodes", 1),
+        grip_band=_band(values.get("grip_band")),
+        test_grip_band=_band(values.get("test_grip_band")),
         source=file,
     )
 
@@ -283,6 +289,7 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
                     algorithm_ref(algo, base), value, lambda m: report("hyperparameters", m)
                 )
     _check_tracks(values, report)
+    _check_bands(values, report)
     for key in (
         "max_episode_steps", "learned_laps", "eval_episodes", "curve_episodes", "test_episodes"
     ):  # fmt: skip
@@ -299,6 +306,31 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
         report("path", f"path must be one of {', '.join(PATHS)}, got {values.get('path')!r}")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
+
+
+def _band(value: list[float] | None) -> tuple[float, float] | None:
+    return None if value is None else (float(value[0]), float(value[1]))
+
+
+def _check_bands(values: dict[str, Any], report) -> None:
+    """``grip_band`` and ``test_grip_band``: [lo, hi] within the grips a band may span;
+    a held-out band needs held-out tracks to score on."""
+    from lkbench.task.env import GRIP_LIMITS, check_band
+
+    for key in ("grip_band", "test_grip_band"):
+        value = values.get(key)
+        if value is None:
+            continue
+        numbers = isinstance(value, list) and len(value) == 2
+        if not numbers or not all(isinstance(v, int | float) for v in value):
+            report(key, f"{key} must be [LO, HI] (grips, e.g. [0.8, 1.0]), got {value!r}")
+            continue
+        try:
+            check_band(value, key, GRIP_LIMITS)
+        except InputError as err:
+            report(key, str(err))
+    if values.get("test_grip_band") is not None and values.get("test_tracks") is None:
+        report("test_grip_band", "test_grip_band scores the held-out tracks: give test_tracks")
 
 
 def _check_scenario(item: str, base: Path, report) -> None:

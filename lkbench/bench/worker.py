@@ -175,6 +175,7 @@ def train_config(cell: dict[str, Any], cell_dir: Path):
         stop_when_learned=cell["stop_when_learned"],
         curve_points=cell["curve_points"],
         curve_episodes=cell["curve_episodes"],
+        grip_band=cell.get("grip_band"),
     )
 
 
@@ -217,14 +218,17 @@ def scored_on_tracks(cell: dict[str, Any], run: Path) -> dict[str, Any]:
     from lkbench.bench.cells import scored_training_tracks
     from lkbench.run.generalization import run_on_tracks
 
-    sets = {
-        "train": scored_training_tracks(cell["scenario"], cell["test_tracks"]),
-        "test": cell["test_tracks"],
+    train = scored_training_tracks(cell["scenario"], cell["test_tracks"])
+    test, episodes = cell["test_tracks"], cell["test_episodes"]
+    scored = {
+        "train": {"tracks": train, "rows": run_on_tracks(run, train, episodes)},
+        "test": {"tracks": test, "rows": run_on_tracks(run, test, episodes)},
     }
-    return {
-        part: {"tracks": spec, "rows": run_on_tracks(run, spec, cell["test_episodes"])}
-        for part, spec in sets.items()
-    }
+    band = cell.get("test_grip_band")
+    if band is not None:
+        rows = run_on_tracks(run, test, episodes, grip_band=tuple(band))
+        scored["test_grip"] = {"tracks": test, "grip_band": list(band), "rows": rows}
+    return scored
 
 
 def main() -> None:

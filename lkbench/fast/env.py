@@ -29,7 +29,7 @@ from lkbench.backends.base import BackendBase
 from lkbench.core.errors import InputError
 from lkbench.fast import kernels as k
 from lkbench.scenario import Scenario
-from lkbench.task.env import ACTION_HIGH, ACTION_LOW
+from lkbench.task.env import ACTION_HIGH, ACTION_LOW, GRIP_LIMITS, check_band
 from lkbench.task.features import feature_set
 from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRState
@@ -68,7 +68,9 @@ class FastVecEnv(BatchEnv):
     anew, None continues it, as gymnasium's ``reset``); ``step(actions)`` advances every
     env one policy step and returns (obs, reward, terminated, truncated, cause codes):
     an ended env stays where it ended until it is reset. ``termination`` is one scheme
-    for all, or one per env (a batch may train every scheme at once).
+    for all, or one per env (a batch may train every scheme at once). ``grip_band``
+    (lo, hi): each episode's tyre grip drawn from it, as LaneKeepingEnv draws it (the
+    episode generator's first draw); sensor noise is on the reference path only.
     """
 
     def __init__(
@@ -80,6 +82,7 @@ class FastVecEnv(BatchEnv):
         features: str | None = None,
         max_steps: int | None = None,
         beams_deg: Sequence[float] | None = None,
+        grip_band: tuple[float, float] | None = None,
     ) -> None:
         sc = scenario if isinstance(scenario, Scenario) else scenario_io.load(scenario)
         if sc.vehicle.model != "dynamic":
@@ -91,6 +94,9 @@ class FastVecEnv(BatchEnv):
             raise InputError(f"{sc.name}: noisy sensors are not on the fast path")
         self.scenario = sc
         self.num_envs = num_envs
+        self.grip_band = check_band(grip_band, "grip band", GRIP_LIMITS)
+        self.grips = np.full(num_envs, sc.vehicle.grip)
+        """Each env's tyre grip: the scenario's, or its episode's draw from the band."""
         names = [termination] * num_envs if isinstance(termination, str) else list(termination)
         if len(names) != num_envs:
             raise InputError(f"{len(names)} termination schemes for {num_envs} envs")
@@ -151,7 +157,7 @@ class FastVecEnv(BatchEnv):
         v = self.scenario.vehicle
         self._vehicle = v.vector()
         wheels = (v.idle_rpm, v.wheel_radius, v.final_drive, v.drive_front_share)
-        self._pv = np.array([*wheels, v.grip, v.off_road_grip])
+        self._pv = np.array([*wheels, v.off_road_grip])
         self._upshift = np.asarray(v.upshift_kmh, dtype=float)
         self._ratios = np.asarray(v.gear_ratios, dtype=float)
         ep = self.scenario.episode
@@ -178,6 +184,8 @@ class FastVecEnv(BatchEnv):
         if seed is not None:
             self.rngs[e] = np.random.default_rng(seed)
         rng = self.rngs[e]
+        if self.grip_band is not None:  # LaneKeepingEnv's first draw
+            self.grips[e] = float(rng.uniform(*self.grip_band))
         if self._sumo_seed_first:
             rng.integers(2**31 - 1)
         start = self._placement.start_state()
@@ -211,7 +219,7 @@ class FastVecEnv(BatchEnv):
             acts, self.car, self.gear, self.rpm, self.lap, self.steps, self.damage, self.contact,
             self.opp, self.target, self.opp_xy, self._tr, self._widths, self._edges,
             self._first_l, self._first_r, self._n_left, self.track.length, self.lanes,
-            self._beams, self._ux, self._uy, self._vehicle, self._pv, self._upshift,
+            self._beams, self._ux, self._uy, self._vehicle, self._pv, self.grips, self._upshift,
             self._ratios, self._episode, self._task, self.scr, self.obs, self.reward, self.cause,
         )  # fmt: skip
         return self._outcome()
@@ -262,7 +270,8 @@ class FastEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         obs = self.batch.reset_env(0, seed).copy()
-        return obs, {"scr": self.batch.state(0), "termination": None}
+        info = {"grip": float(self.batch.grips[0])} if self.batch.grip_band is not None else {}
+        return obs, info | {"scr": self.batch.state(0), "termination": None}
 
     def step(self, action: np.ndarray):
         obs, reward, terminated, truncated, cause = self.batch.step(np.asarray(action)[None])

@@ -385,10 +385,11 @@ def encode(code, out, obs):
 @njit(cache=True, nogil=True, parallel=True)
 def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target, opp_xy, tr,
               widths, edges, first_l, first_r, n_left, length, lanes, beams, ux, uy, vehicle,
-              pv, upshift, ratios, episode, task, scr, obs, reward, cause):  # fmt: skip
+              pv, grips, upshift, ratios, episode, task, scr, obs, reward, cause):  # fmt: skip
     """One policy step of every env: actions (N, 3) -> scr, obs, reward, cause.
 
-    ``pv``: idle rpm, wheel radius, final drive, front drive share, grip, off-road grip;
+    ``pv``: idle rpm, wheel radius, final drive, front drive share, off-road grip share;
+    ``grips``: each env's tyre grip (mu; an episode's draw from a grip band);
     ``episode``: simulation dt, simulation steps per policy step, physics dt, policy
     dt, max steps; ``task`` (a row per env): reward code, ending reward (nan: none),
     out-of-track end, stuck end, stuck grace steps, stuck km/h, out-of-track reward,
@@ -403,7 +404,7 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
         accel = min(max(actions[e, 1], 0.0), 1.0)
         brake = min(max(actions[e, 2], 0.0), 1.0)
         off_road = abs(scr[e, TRACK_POS]) > 1.0
-        grip = pv[4] * (pv[5] if off_road else 1.0)
+        grip = grips[e] * (pv[4] if off_road else 1.0)
         # the ego's place for the opponents' car following: the last state's
         ego_s = scr[e, DIST_FROM_START]
         half = tr[7][index_at(tr[5], length, ego_s)]

@@ -26,12 +26,18 @@ from lkbench.scenario.tracksets import track_set
 
 #: The scripted driver shown beside the agents (it plans on each track: no training).
 SCRIPTED_ROW = "scr-simple"
-#: The table's score columns: (heading, the row's key).
+#: The table's score columns: (heading, the row's key); ``test_grip`` is shown where
+#: the cells were also scored under a held-out grip band.
 SCORE_COLUMNS = (
     ("score on its training tracks", "train"),
     ("score on held-out tracks", "test"),
     ("gap (training - held-out)", "gap"),
+    ("held-out tracks at a held-out grip", "test_grip"),
 )
+#: The parts of a record's ``generalization`` scored against the reference driver's
+#: rows of the same tracks (``test_grip``: the held-out tracks at the nominal grip:
+#: the score says what the lower grip costs against the reference on a dry road).
+PARTS = ("train", "test", "test_grip")
 
 
 def reference_distances(references: list[dict[str, Any]], driver: str) -> dict[str, list[dict]]:
@@ -49,8 +55,10 @@ def cell_scores(run: Run, reference: dict[str, list[dict]]) -> dict[str, float] 
     if run.generalization is None:
         return None
     means = {}
-    for part in ("train", "test"):
-        scored = run.generalization[part]
+    for part in PARTS:
+        scored = run.generalization.get(part)
+        if scored is None:
+            continue
         rows = reference.get(scored["tracks"])
         if rows is None:
             return None
@@ -80,7 +88,8 @@ def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> li
             "termination": termination, "seeds": len(cells),
         }  # fmt: skip
         for _, key in SCORE_COLUMNS:
-            row[key] = stratified_bootstrap_ci([[c[key] for c in cells]])
+            values = [c[key] for c in cells if key in c]
+            row[key] = stratified_bootstrap_ci([values]) if len(values) == len(cells) else None
         rows.append(row)
     scripted = reference_distances(references, SCRIPTED_ROW)
     for test in sorted(test_sets):
@@ -91,19 +100,19 @@ def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> li
                     "agent": f"{SCRIPTED_ROW} (scripted)", "training_tracks": 0,
                     "scenario": "-", "termination": "-", "seeds": 1,
                     "train": None, "test": (value, value, value), "gap": None,
+                    "test_grip": None,
                 }
             )  # fmt: skip
     return rows
 
 
 def generalization_table(rows: list[dict[str, Any]]) -> str:
-    """The rows as a Markdown table."""
-    header = "| agent | training tracks | scheme | seeds | " + " | ".join(
-        heading for heading, _ in SCORE_COLUMNS
-    )
-    lines = [header + " |", "|" + "---|" * (4 + len(SCORE_COLUMNS))]
+    """The rows as a Markdown table (the held-out grip's column where a row has it)."""
+    columns = [(h, k) for h, k in SCORE_COLUMNS if any(r[k] is not None for r in rows)]
+    header = "| agent | training tracks | scheme | seeds | " + " | ".join(h for h, _ in columns)
+    lines = [header + " |", "|" + "---|" * (4 + len(columns))]
     for r in rows:
-        cells = [_interval(r[key]) for _, key in SCORE_COLUMNS]
+        cells = [_interval(r[key]) for _, key in columns]
         tracks = r["training_tracks"] or "-"
         lines.append(
             f"| {r['agent']} | {tracks} | {r['termination']} | {r['seeds']} | "
@@ -136,6 +145,9 @@ def generalization_section(rows: list[dict[str, Any]]) -> list[str]:
         "the fixed seeds, the suite's episode cap); a cell's score on a set is the mean "
         "over the set's tracks; the gap is its score on its training tracks (the first "
         "ones, as many as the held-out set has) less its score on the held-out tracks. "
-        "IQM over seeds with a 95% stratified bootstrap interval; docs/generalization.md.",
+        "At a held-out grip (where the suite gives test_grip_band): the held-out tracks "
+        "with each episode's grip drawn from that band, against the reference driver at "
+        "the scenario's grip. IQM over seeds with a 95% stratified bootstrap interval; "
+        "docs/generalization.md.",
         "",
     ]

@@ -46,7 +46,7 @@ from lkbench.scenario.tracksets import is_track_set, track_set
 #: What the runs of one batch share (everything but seed, scheme and directory).
 SHARED = (
     "algo", "scenario", "steps", "hp", "features", "reward", "learned_laps",
-    "max_episode_steps", "curve_points", "curve_episodes",
+    "max_episode_steps", "curve_points", "curve_episodes", "grip_band",
 )  # fmt: skip
 
 
@@ -63,13 +63,15 @@ def check_batch(configs: Sequence[TrainConfig]) -> None:
     for config in configs:
         if config.stop_when_learned or config.tensorboard:
             raise InputError("the fast path has no stop_when_learned and no TensorBoard")
+        if config.noise_band is not None:
+            raise InputError("noise bands are on the reference path only")
 
 
 def batch_env(first: TrainConfig, terminations: list[str]) -> FastVecEnv | FastRotationVecEnv:
     """The batch's envs: one scenario's, or (a track set) each env on its rotation."""
     options: dict[str, Any] = {
         "termination": terminations, "reward": first.reward, "features": first.features,
-        "max_steps": first.max_episode_steps,
+        "max_steps": first.max_episode_steps, "grip_band": first.grip_band,
     }  # fmt: skip
     if is_track_set(first.scenario):
         return FastRotationVecEnv(

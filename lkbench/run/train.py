@@ -116,9 +116,9 @@ def make_env(
     if c.get("path") == "fast":  # a run the fast path trained is driven on it
         from lkbench.fast.env import FastEnv
 
-        if any(bands.values()):
-            raise InputError("grip and noise bands are on the reference path only")
-        make, bands = FastEnv, {}
+        if bands["noise_band"] is not None:
+            raise InputError("noise bands are on the reference path only")
+        make, bands = FastEnv, {"grip_band": bands["grip_band"]}
     if is_track_set(target):
         return TrackRotation(  # type: ignore[return-value]  # the same interface
             track_set(target), target, c.get("learned_laps"), make, **options, **bands

@@ -12,7 +12,7 @@ from lkbench.bench.cells import expand, reference_cells
 from lkbench.bench.results import finished_runs
 from lkbench.bench.suites import SuiteError, load_suite
 from lkbench.core.jsonio import read_json
-from lkbench.report.generalization import cell_scores, generalization_rows
+from lkbench.report.generalization import cell_scores, generalization_rows, generalization_table
 from lkbench.testing import run_cli
 
 SUITE = """\
@@ -20,6 +20,8 @@ algorithms: [qlearn]
 terminations: [out-of-track]
 scenarios: ["gen-easy[1000:1001]", "gen-easy[1000:1003]"]
 test_tracks: "gen-easy[0:2]"
+grip_band: [0.8, 1.0]
+test_grip_band: [0.6, 0.7]
 seeds: [100, 101]
 max_episode_steps: 150
 steps: {qlearn: 600}
@@ -66,6 +68,9 @@ def test_cells_of_track_sets_hash_every_track_and_the_held_out_set(tmp_path):
         (('"gen-easy[0:2]"', "racetrack"), "test_tracks must be a track set"),
         (('"gen-easy[1000:1001]", ', "racetrack, "), "trains on track sets only"),
         (('"gen-easy[1000:1001]"', '"gen-easy[1001:1000]"'), "FIRST < END"),
+        (("[0.6, 0.7]", "[0.7, 0.6]"), "LO <= HI"),
+        (("[0.8, 1.0]", "slippery"), "grip_band must be [LO, HI]"),
+        (('test_tracks: "gen-easy[0:2]"\n', ""), "give test_tracks"),
     ],
 )
 def test_bad_track_keys_are_refused_with_the_file_and_line(tmp_path, change, message):
@@ -92,6 +97,10 @@ def test_a_generalization_suite_runs_records_and_publishes(tmp_path):
         assert held_out["train"]["tracks"] in ("gen-easy[1000:1001]", "gen-easy[1000:1002]")
         assert record["summary"]["scenario"] in ("gen-easy[1000:1001]", "gen-easy[1000:1003]")
         assert record["cell"]["path"] == "fast"
+        assert held_out["test_grip"]["grip_band"] == [0.6, 0.7]
+        assert [r["track"] for r in held_out["test_grip"]["rows"]] == ["gen-easy-0", "gen-easy-1"]
+        config = read_json(suite_dir / record["cell_id"] / "run" / "config.json")
+        assert config["grip_band"] == [0.8, 1.0]
     references = [read_json(suite_dir / c / "record.json") for c in meta["references"]]
     centerline = [r for r in references if r["cell"]["driver"] == "centerline"]
     for record in centerline:  # a generated track is one the reference driver stays on
@@ -106,6 +115,7 @@ def test_a_generalization_suite_runs_records_and_publishes(tmp_path):
     page = (out / "gen.md").read_text()
     assert "## Generalization" in page and "scr-simple (scripted)" in page
     assert "## The paper's claims" not in page  # not the paper's experiment
+    assert "held-out tracks at a held-out grip" in page
     assert (out / "gen-generalization.png").is_file()
 
 
@@ -154,4 +164,6 @@ def test_scores_divide_by_the_reference_driver_per_track_and_the_gap_subtracts()
     assert agent["test"][0] == pytest.approx(0.375)
     assert agent["gap"][0] == pytest.approx(0.375)
     assert scripted["agent"] == "scr-simple (scripted)" and scripted["test"][0] == 0.75
+    assert agent["test_grip"] is None  # not scored at a held-out grip: no column
+    assert "held-out grip" not in generalization_table(rows)
     assert generalization_rows(runs, references[1:]) == rows[1:]  # no reference: no row

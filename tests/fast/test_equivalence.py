@@ -119,3 +119,19 @@ def test_the_kinematic_model_stays_on_the_reference_path():
     kinematic = dataclasses.replace(sc, vehicle=dataclasses.replace(sc.vehicle, model="kinematic"))
     with pytest.raises(InputError, match="dynamic vehicle model only"):
         FastEnv(kinematic)
+
+
+@pytest.mark.parametrize("name", ["racetrack", "sumo-oval"])
+def test_a_grip_band_draws_the_same_grips_and_drives_the_same(name):
+    """Each episode's grip is the episode generator's first draw on both paths (SUMO's
+    seed draw after it): three episodes of one env, the same grips and the same steps."""
+    sc = _alone(name)
+    runs, grips = [], []
+    for env in (LaneKeepingEnv(sc, grip_band=(0.6, 0.8)), FastEnv(sc, grip_band=(0.6, 0.8))):
+        policy = make_policy("centerline", env.track, env.scenario.vehicle, 0)
+        episodes = [_drive(env, policy, seed, 150) for seed in (7, None, None)]
+        runs.append([step for episode in episodes for step in episode])
+        grips.append([episode[0][4]["grip"] for episode in episodes])
+    assert grips[0] == grips[1] and len(set(grips[0])) == 3
+    assert all(0.6 <= g <= 0.8 for g in grips[0])
+    _assert_same(*runs)
