@@ -106,13 +106,18 @@ def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> li
     return rows
 
 
+def shown_columns(rows: list[dict[str, Any]]) -> list[tuple[str, str]]:
+    """The score columns some row has (the held-out grip's only where it was scored)."""
+    return [(h, k) for h, k in SCORE_COLUMNS if any(r[k] is not None for r in rows)]
+
+
 def generalization_table(rows: list[dict[str, Any]]) -> str:
     """The rows as a Markdown table (the held-out grip's column where a row has it)."""
-    columns = [(h, k) for h, k in SCORE_COLUMNS if any(r[k] is not None for r in rows)]
+    columns = shown_columns(rows)
     header = "| agent | training tracks | scheme | seeds | " + " | ".join(h for h, _ in columns)
     lines = [header + " |", "|" + "---|" * (4 + len(columns))]
     for r in rows:
-        cells = [_interval(r[key]) for _, key in columns]
+        cells = [interval_text(r[key]) for _, key in columns]
         tracks = r["training_tracks"] or "-"
         lines.append(
             f"| {r['agent']} | {tracks} | {r['termination']} | {r['seeds']} | "
@@ -122,7 +127,8 @@ def generalization_table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _interval(value: tuple[float, float, float] | None) -> str:
+def interval_text(value: tuple[float, float, float] | None) -> str:
+    """``point [low, high]``, the point alone for an exact value, ``-`` for none."""
     if value is None:
         return "-"
     point, low, high = value

@@ -88,7 +88,14 @@ def coverage(suite: SuiteResults) -> str:
     )
 
 
-def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -> str:
+def markdown(
+    suite: SuiteResults,
+    rows: list[dict[str, Any]],
+    claims,
+    figures,
+    held_out: list[dict[str, Any]] | None = None,
+) -> str:
+    """A suite's leaderboard page; ``held_out``: its generalization rows, if any."""
     spec = suite.suite
     lines = [
         f"# lkbench leaderboard: {suite.name}",
@@ -116,7 +123,7 @@ def markdown(suite: SuiteResults, rows: list[dict[str, Any]], claims, figures) -
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
         *lane_keeping_section(rows),
-        *generalization_section(generalization_rows(suite.runs, suite.references)),
+        *generalization_section(held_out or []),
         *(
             [
                 "## The paper's claims",
@@ -182,21 +189,24 @@ def submitted_markdown(rows: list[dict[str, Any]], provenance: dict[str, list[st
     return "\n".join(lines)
 
 
-def suite_figures(suite: SuiteResults, rows: list[dict[str, Any]], out: Path) -> list[Path]:
+def suite_figures(
+    suite: SuiteResults,
+    rows: list[dict[str, Any]],
+    out: Path,
+    held_out: list[dict[str, Any]] | None = None,
+) -> list[Path]:
     """Draw a suite's figures into ``out`` (``<suite>-convergence.png``, ``-learning``,
-    ``-paths``); a figure the runs no longer give is deleted (an old one would mislead)."""
+    ``-paths``...); a figure the runs no longer give is deleted (an old one would
+    mislead). ``held_out``: the generalization rows (computed when not given)."""
+    if held_out is None:
+        held_out = generalization_rows(suite.runs, suite.references)
     figures = []
     drawn: list[tuple[str, Callable[[Path], Path | None]]] = [
         ("convergence", lambda path: convergence_figure(rows, path)),
         ("learning", lambda path: learning_figure(suite.runs, path)),
         ("efficiency", lambda path: efficiency_figure(suite.runs, path)),
         ("paths", lambda path: paths_figure(suite.runs, path)),
-        (
-            "generalization",
-            lambda path: generalization_figure(
-                generalization_rows(suite.runs, suite.references), path
-            ),
-        ),
+        ("generalization", lambda path: generalization_figure(held_out, path)),
     ]
     for kind, draw in drawn:
         path = out / f"{suite.name}-{kind}.png"
@@ -247,10 +257,12 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         if not suite.runs:
             continue
         rows = aggregate(suite.runs) + reference_rows(suite)
+        held_out = generalization_rows(suite.runs, suite.references)
         claims = [] if is_tuning(suite.name) else claims_of(suite)  # tuning: no claims
-        figures = suite_figures(suite, rows, out)
+        figures = suite_figures(suite, rows, out, held_out)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
-        write_atomic(out / f"{suite.name}.md", markdown(suite, rows, claims, figures).encode())
+        page_text = markdown(suite, rows, claims, figures, held_out)
+        write_atomic(out / f"{suite.name}.md", page_text.encode())
         written += [out / f"{suite.name}.csv", out / f"{suite.name}.md", *figures]
         sections.append(
             {
@@ -261,6 +273,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "rows": rows,
                 "claims": claims,
                 "figures": figures,
+                "generalization": held_out,
                 "kind": "tuning"
                 if is_tuning(suite.name)
                 else "reported"

@@ -16,6 +16,7 @@ import html
 from pathlib import Path
 from typing import Any
 
+from lkbench.report.generalization import interval_text, shown_columns
 from lkbench.report.leaderboard import LANE_TABLE, lane_rows
 
 STYLE = """
@@ -120,6 +121,24 @@ def results_table(
     )
 
 
+def generalization_html(rows: list[dict[str, Any]]) -> str:
+    """The generalization table (lkbench.report.generalization's rows), intervals as
+    the Markdown writes them."""
+    scores = shown_columns(rows)
+    columns = (
+        ("agent", "agent", "text"), ("training_tracks", "training tracks", "text"),
+        ("termination", "scheme", "text"), ("seeds", "seeds", "text"),
+        *((key, heading, "text") for heading, key in scores),
+    )  # fmt: skip
+    shown = [
+        {k: row[k] for k in ("agent", "termination", "seeds")}
+        | {"training_tracks": row["training_tracks"] or "-"}
+        | {key: interval_text(row[key]) for _, key in scores}
+        for row in rows
+    ]
+    return results_table(shown, columns)
+
+
 def _shown(row: dict[str, Any], key: str) -> Any:
     """A cell of the table: the scenario with its backend, converged as n/seeds."""
     if key == "scenario":
@@ -180,6 +199,9 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
     if measured:
         parts.append("<h3>Lane keeping</h3>")
         parts.append(results_table(measured, LANE_COLUMNS))
+    if s.get("generalization"):
+        parts.append("<h3>Generalization</h3>")
+        parts.append(generalization_html(s["generalization"]))
     for fig in s["figures"]:
         parts.append(image(fig, f"{s['name']}: {fig.stem}"))
     parts.append('<h3>Provenance</h3><ul class="note">')

@@ -117,6 +117,8 @@ def test_a_generalization_suite_runs_records_and_publishes(tmp_path):
     assert "## The paper's claims" not in page  # not the paper's experiment
     assert "held-out tracks at a held-out grip" in page
     assert (out / "gen-generalization.png").is_file()
+    html = (out / "index.html").read_text()
+    assert "<h3>Generalization</h3>" in html and 'alt="gen: gen-generalization"' in html
 
 
 def _run(scenario: str, seed: int, train: list[float], test: list[float]):
