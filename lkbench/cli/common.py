@@ -83,7 +83,7 @@ GripOption = Annotated[
     typer.Option(
         help="Tyre grip (mu) of every episode, or LO:HI to draw each episode's from that "
         "band (e.g. 0.8:1.0 to train, 0.6:0.7 to evaluate on a held-out band; default: "
-        "the scenario's). The reference path only."
+        "the scenario's). A run the fast path trained is evaluated on it, bands too."
     ),
 ]
 
