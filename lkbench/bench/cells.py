@@ -1,8 +1,9 @@
 """Cells: one training run plus its evaluations, identified by what defines it.
 
 A cell's identity is the hash of its resolved configuration (algorithm, scenario file
-contents, scheme, seed, budget, reward, resolved hyperparameters, episode cap,
-learned laps, evaluation and curve episodes), of the benchmark protocol, of lkbench's
+contents (a track set's: every track's file), scheme, seed, budget, reward, resolved
+hyperparameters, episode cap, learned laps, evaluation and curve episodes, held-out
+tracks and grip bands), of the benchmark protocol, of lkbench's
 version and of the digest of its source (:func:`lkbench.core.source.source_digest`):
 change any of them and it is another cell, whose results are never confused with the
 old one's. Its directory, ``<results>/<suite>/<cell id>/``, holds:
@@ -221,6 +222,9 @@ def _cells_of(
     params = with_budget(params, steps)  # the budget the cell runs
     outside = contestant.identity()  # empty for the built-ins
     held_out = held_out_config(suite)
+    held_out_sha = (
+        {"test_tracks_sha256": set_sha256(suite.test_tracks)} if suite.test_tracks else {}
+    )
     for termination, seed in itertools.product(suite.terminations, suite.seeds):
         config: dict[str, Any] = (
             {
@@ -253,7 +257,7 @@ def _cells_of(
                 "termination_revision": termination_scheme(termination).revision,
                 "eval_termination": EVAL_TERMINATION,
             }
-            | ({"test_tracks_sha256": set_sha256(suite.test_tracks)} if suite.test_tracks else {})
+            | held_out_sha
         )
         cells.append(Cell(suite=suite.name, identity=identity, **config))
     return cells
