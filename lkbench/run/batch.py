@@ -28,7 +28,7 @@ from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
 from lkbench.fast.learners import batch_learner
 from lkbench.fast.rotation import FastRotationVecEnv
 from lkbench.run.curve import CurvePoints, curve_steps
-from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
+from lkbench.run.evaluation import evaluate
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir
 from lkbench.run.train import (
@@ -36,6 +36,7 @@ from lkbench.run.train import (
     EpisodeRows,
     TrainConfig,
     episode_row,
+    evaluation_config,
     make_env,
     resolved_config,
     run_scenario,
@@ -114,10 +115,9 @@ def train_batch(
         if first.curve_points
         else []
     )
-    # scheme none, for the curves; its feature names and tiles make each saved agent
-    eval_env = make_env(
-        dataclasses.asdict(first) | {"termination": EVAL_TERMINATION, "path": "fast"}
-    )
+    # the evaluation's conditions, for the curves; its feature names and tiles make
+    # each saved agent
+    eval_env = make_env(dataclasses.asdict(evaluation_config(first)) | {"path": "fast"})
     metrics = new_metrics(len(configs))
     policy_dt = sc.episode.policy_dt
     episodes = [0] * len(configs)

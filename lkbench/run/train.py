@@ -98,6 +98,14 @@ def run_scenario(c: dict[str, Any], scenario: str | None = None) -> Scenario:
     )
 
 
+def evaluation_config(config: TrainConfig) -> TrainConfig:
+    """A run's configuration as its evaluations drive it: scheme none, the scenario's
+    own grip and sensors (never the bands it trained on), as the final evaluation."""
+    return dataclasses.replace(
+        config, termination=EVAL_TERMINATION, grip_band=None, noise_band=None
+    )
+
+
 def make_env(
     cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
 ) -> LaneKeepingEnv:
@@ -290,7 +298,7 @@ def train(
     training_env: gym.Env = logged
     curve = None
     if config.curve_points:
-        evaluated = dataclasses.replace(config, termination=EVAL_TERMINATION)
+        evaluated = evaluation_config(config)
         curve = LearningCurve(
             logged,
             curve_steps(total, config.curve_points),

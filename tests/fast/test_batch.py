@@ -195,16 +195,18 @@ def test_a_batched_sac_agent_exports_the_policy_it_learned(tmp_path):
 
 
 def test_a_batch_on_a_track_set_learns_what_the_reference_rotation_learns(tmp_path, monkeypatch):
-    """Three generated tracks in rotation, two seeds under two schemes: every env of the
-    batch drives its own rotation (episodes end at different steps, so the envs are on
-    different tracks at once), and each run's episodes, curve and table equal the
-    reference trainer's TrackRotation of the same configuration, to the last bit."""
+    """Three generated tracks in rotation, a grip band, two seeds under two schemes:
+    every env of the batch drives its own rotation (episodes end at different steps, so
+    the envs are on different tracks at once) at its own grips, and each run's
+    episodes, curve (at the scenario's grip) and table equal the reference trainer's
+    TrackRotation of the same configuration, to the last bit."""
     monkeypatch.setenv("LKBENCH_CACHE", str(tmp_path / "cache"))
 
     def make_config(t: str, s: int) -> TrainConfig:
         out = tmp_path / f"fast-{t}-{s}"
         return TrainConfig("qlearn", "gen-easy[1000:1003]", out, termination=t, seed=s,
-                           steps=1200, max_episode_steps=150, curve_points=2)  # fmt: skip
+                           steps=1200, max_episode_steps=150, curve_points=2,
+                           grip_band=(0.8, 1.0))  # fmt: skip
 
     configs = [make_config(t, s) for t in ("none", "out-of-track") for s in (0, 1)]
     train_batch(configs)

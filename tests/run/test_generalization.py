@@ -81,3 +81,18 @@ def test_a_run_on_a_track_rotation_takes_no_checkpoints(tmp_path, monkeypatch):
     finally:
         rotation.close()
         single.close()
+
+
+def test_evaluations_drive_the_scenario_s_conditions_not_the_training_bands():
+    """The learning curve's evaluations are the final evaluation's kind: scheme none
+    and the scenario's own grip and sensors, whatever bands a run trains on."""
+    from lkbench.run.train import TrainConfig, evaluation_config
+
+    config = TrainConfig("qlearn", "racetrack", "out", termination="stuck",
+                         grip_band=(0.8, 1.0), noise_band=(0.0, 1.0))  # fmt: skip
+    evaluated = evaluation_config(config)
+    assert (evaluated.termination, evaluated.grip_band, evaluated.noise_band) == (
+        "none",
+        None,
+        None,
+    )
