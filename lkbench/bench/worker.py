@@ -7,7 +7,8 @@ episodes as an uninterrupted cell); otherwise it starts from scratch (whatever a
 attempt left is deleted first). It trains (evaluating its learning curve on the
 way), evaluates at the end of its budget with protocol 2 (scheme ``none``, fixed
 seeds), and writes ``record.json`` last, atomically. Exit code 0 means the record is
-there. A fast-path batch always starts from scratch.
+there. A fast-path batch interrupted during training resumes from its checkpoint
+(:mod:`lkbench.run.batch_state`) in the same way.
 """
 
 from __future__ import annotations
@@ -39,16 +40,15 @@ from lkbench.run.checkpoints import has_checkpoint
 PROGRESS_INTERVAL_S = 1.0
 
 
-def _prepare(cell_dir: Path, keep_checkpoint: bool = False) -> dict[str, Any]:
+def _prepare(cell_dir: Path, resumable: bool = False) -> dict[str, Any]:
     """A cell's configuration, its directory cleared of an interrupted attempt (but
-    for a training run with a checkpoint, when ``keep_checkpoint``)."""
+    for its training run when it is ``resumable``: it has a checkpoint)."""
     cell = read_json(cell_dir / CELL)
     if cell.get("protocol", 1) != PROTOCOL:
         raise InputError(
             f"{cell_dir}: a cell of protocol {cell.get('protocol', 1)}; this lkbench runs "
             f"protocol {PROTOCOL} (run the cell with the code that made it)"
         )
-    resumable = keep_checkpoint and has_checkpoint(run_dir(cell_dir).path)
     for partial in (EVAL, RECORD, PROGRESS) if resumable else (RUN, EVAL, RECORD, PROGRESS):
         target = cell_dir / partial
         if target.is_dir():
@@ -69,7 +69,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
     cell: evaluate its scripted driver); return its record."""
     one_torch_thread()  # before torch loads (train imports it)
     resume = has_checkpoint(run_dir(cell_dir).path)
-    cell = _prepare(cell_dir, keep_checkpoint=True)
+    cell = _prepare(cell_dir, resumable=resume)
     if is_reference(cell):
         return _finish(cell_dir, run_reference(cell))
     from lkbench.run.train import train
@@ -87,14 +87,16 @@ def run_batch(cell_dirs: list[Path]) -> list[dict[str, Any]]:
     (:func:`lkbench.run.batch.train_batch`), then evaluate and record each."""
     one_torch_thread()
     from lkbench.run.batch import train_batch
+    from lkbench.run.batch_state import checkpoint_path
 
-    cells = [_prepare(d) for d in cell_dirs]
+    resume = checkpoint_path(run_dir(cell_dirs[0]).path).is_file()
+    cells = [_prepare(d, resumable=resume) for d in cell_dirs]
     for other in cell_dirs[1:]:
         with (other / LOG).open("a") as log:
             log.write(f"trained in a batch of {len(cell_dirs)}: see {cell_dirs[0] / LOG}\n")
     start = time.perf_counter()
     configs = [train_config(c, d) for c, d in zip(cells, cell_dirs, strict=True)]
-    summaries = train_batch(configs, on_step=_Reports(cell_dirs, cells[0]["steps"]))
+    summaries = train_batch(configs, on_step=_Reports(cell_dirs, cells[0]["steps"]), resume=resume)
     return [
         _finish(d, evaluated_record(c, d, s, start))
         for c, d, s in zip(cells, cell_dirs, summaries, strict=True)

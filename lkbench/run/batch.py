@@ -7,7 +7,8 @@ algorithm on one scenario), each into its own run directory with the same files 
 everything downstream (evaluation, records, leaderboards) reads them unchanged.
 Episode rows, learning curves (evaluated at the first reset at or after each point,
 as :mod:`lkbench.run.curve` does) and summaries follow the reference trainer's rules.
-Not on the fast path: ``stop_when_learned``, checkpoints (a batch restarts), TensorBoard.
+A killed batch resumes from its checkpoint (:mod:`lkbench.run.batch_state`). Not on the
+fast path: ``stop_when_learned``, TensorBoard.
 """
 
 from __future__ import annotations
@@ -22,12 +23,13 @@ import numpy as np
 
 from lkbench.agents.discovery import resolve
 from lkbench.core.errors import InputError
-from lkbench.core.jsonio import write_json
+from lkbench.core.jsonio import read_json, write_json
 from lkbench.fast.env import FastVecEnv
 from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
 from lkbench.fast.learners import batch_learner
 from lkbench.fast.rotation import FastRotationVecEnv
-from lkbench.run.curve import CurvePoints, curve_steps
+from lkbench.run import batch_state
+from lkbench.run.curve import CurvePoints, curve_steps, write_curve
 from lkbench.run.evaluation import evaluate
 from lkbench.run.provenance import run_info
 from lkbench.run.rundir import RunDir
@@ -38,6 +40,7 @@ from lkbench.run.train import (
     episode_row,
     evaluation_config,
     make_env,
+    read_episode_rows,
     resolved_config,
     run_scenario,
     run_summary,
@@ -85,46 +88,53 @@ def batch_env(first: TrainConfig, terminations: list[str]) -> FastVecEnv | FastR
 def train_batch(
     configs: Sequence[TrainConfig],
     on_step: Callable[[int, list[Convergence]], None] | None = None,
+    resume: bool = False,
+    checkpoint_every_s: float | None = None,
 ) -> list[dict[str, Any]]:
-    """Train every run of ``configs`` at once on the fast path; their summaries."""
+    """Train every run of ``configs`` at once on the fast path; their summaries.
+    ``resume``: continue from the batch's checkpoint (:mod:`lkbench.run.batch_state`)
+    when it has one, keeping the episodes and curve points finished before it;
+    ``checkpoint_every_s``: None for :func:`lkbench.run.batch_state.checkpoint_interval`."""
     check_batch(configs)
-    first = configs[0]
-    vec = batch_env(first, [c.termination for c in configs])
-    sc = vec.scenario
-    contestant = resolve(first.algo)
+    every_s = (
+        batch_state.checkpoint_interval() if checkpoint_every_s is None else checkpoint_every_s
+    )
+    contestant = resolve(configs[0].algo)
     if contestant.identity():
         raise InputError(
             f"{contestant.name} ({contestant.origin}): the fast path runs the built-in "
             "agents only; run it on the reference path"
         )
     configs = [dataclasses.replace(c, algo=contestant.name) for c in configs]
-    params = contestant.hyperparameters(sc.name, first.hp)
-    total = first.steps or params.total_steps
-    params = dataclasses.replace(params, total_steps=total)
-    runs = [RunDir(Path(c.out)) for c in configs]
-    for config, run in zip(configs, runs, strict=True):
-        run.path.mkdir(parents=True, exist_ok=True)
-        run.summary.unlink(missing_ok=True)
-        resolved = resolved_config(config, vec, params, contestant) | {"path": "fast"}
-        write_json(run.config, resolved | {"run": run_info()})
-    learner = batch_learner(contestant.name, vec.features.names, params, [c.seed for c in configs])
-    rows = [EpisodeRows(run.episode_log()) for run in runs]
-    convergences = [Convergence(sc.episode.learned_laps, total) for _ in configs]
-    curves = (
-        [CurvePoints(curve_steps(total, first.curve_points), run.curve) for run in runs]
-        if first.curve_points
-        else []
-    )
+    first, runs = configs[0], [RunDir(Path(c.out)) for c in configs]
+    recorded = [dataclasses.asdict(c) for c in configs]
+    state = batch_state.load(recorded, first.out) if resume else None
+    if state is None:
+        state, total = _fresh_state(configs, runs, contestant, recorded)
+    else:
+        total = int(state.convergences[0].total_steps)
+        for run in runs:  # config.json says when the run resumed, as train --resume's
+            config = read_json(run.config)
+            resumed = {"at_step": state.step, "run": run_info()}
+            write_json(run.config, config | {"resumed": [*config.get("resumed", []), resumed]})
+        for curve in state.curves:
+            write_curve(curve.path, curve.rows)
+    vec, learner = state.vec, state.learner
+    sc = vec.scenario
+    kept = [read_episode_rows(run.episodes)[:n] if state.step else [] for run, n in
+            zip(runs, state.episodes, strict=True)]  # fmt: skip
+    rows = [EpisodeRows(run.episode_log(), k) for run, k in zip(runs, kept, strict=True)]
     # the evaluation's conditions, for the curves; its feature names and tiles make
     # each saved agent
     eval_env = make_env(dataclasses.asdict(evaluation_config(first)) | {"path": "fast"})
-    metrics = new_metrics(len(configs))
+    metrics, episodes, convergences, curves = (
+        state.metrics, state.episodes, state.convergences, state.curves
+    )  # fmt: skip
     policy_dt = sc.episode.policy_dt
-    episodes = [0] * len(configs)
-    start = time.perf_counter()
-    learner.begin(vec.reset([c.seed for c in configs]).copy())
+    start = time.perf_counter() - state.wall_time_s
+    last_checkpoint = time.monotonic()
     try:
-        for step in range(1, total + 1):
+        for step in range(state.step + 1, total + 1):
             actions = learner.act(step, total)
             obs, reward, terminated, truncated, cause = vec.step(actions)
             accumulate(metrics, vec.scr, actions[:, 0], reward)
@@ -144,6 +154,10 @@ def train_batch(
                 learner.restart(b, vec.reset_env(b))
             if on_step is not None:
                 on_step(step, convergences)
+            if time.monotonic() - last_checkpoint >= every_s and step < total:
+                state.step, state.wall_time_s = step, time.perf_counter() - start
+                batch_state.save(state, first.out)
+                last_checkpoint = time.monotonic()
     finally:
         for log in rows:
             log.close()
@@ -154,4 +168,37 @@ def train_batch(
         summary = run_summary(config, sc.name, convergences[b], total, wall, total / wall, model)
         run.finish(summary)
         summaries.append(summary)
+    batch_state.remove(first.out)
     return summaries
+
+
+def _fresh_state(
+    configs: list[TrainConfig], runs: list[RunDir], contestant: Any, recorded: list[dict]
+) -> tuple[batch_state.BatchState, int]:
+    """A batch at its start: the envs reset with their seeds, the runs' config.json
+    written, nothing learned; and the budget."""
+    first = configs[0]
+    vec = batch_env(first, [c.termination for c in configs])
+    sc = vec.scenario
+    params = contestant.hyperparameters(sc.name, first.hp)
+    total = first.steps or params.total_steps
+    params = dataclasses.replace(params, total_steps=total)
+    for config, run in zip(configs, runs, strict=True):
+        run.path.mkdir(parents=True, exist_ok=True)
+        run.summary.unlink(missing_ok=True)
+        resolved = resolved_config(config, vec, params, contestant) | {"path": "fast"}
+        write_json(run.config, resolved | {"run": run_info()})
+    learner = batch_learner(contestant.name, vec.features.names, params, [c.seed for c in configs])
+    curves = (
+        [CurvePoints(curve_steps(total, first.curve_points), run.curve) for run in runs]
+        if first.curve_points
+        else []
+    )
+    learner.begin(vec.reset([c.seed for c in configs]).copy())
+    state = batch_state.BatchState(
+        configs=recorded, step=0, wall_time_s=0.0, learner=learner, vec=vec,
+        metrics=new_metrics(len(configs)), episodes=[0] * len(configs),
+        convergences=[Convergence(sc.episode.learned_laps, total) for _ in configs],
+        curves=curves,
+    )  # fmt: skip
+    return state, total

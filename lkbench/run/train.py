@@ -286,7 +286,7 @@ def train(
         resumed = {"at_step": state.step, "episodes_kept": state.episodes, "run": run_info()}
         recorded["resumed"] = [*recorded.get("resumed", []), resumed]
         write_json(run.config, recorded)
-        kept = _episode_rows(run.episodes)[: state.episodes]
+        kept = read_episode_rows(run.episodes)[: state.episodes]
 
     convergence = Convergence(env.scenario.episode.learned_laps, total)
     for row in kept:
@@ -412,7 +412,7 @@ _INT_FIELDS = ("episode", "steps", "total_steps", "laps")
 _TEXT_FIELDS = ("cause",)
 
 
-def _episode_rows(path: Path) -> list[dict[str, Any]]:
+def read_episode_rows(path: Path) -> list[dict[str, Any]]:
     """The rows of an episode log, with their numbers as numbers."""
     rows = read_rows(path)
     return [

@@ -3,7 +3,13 @@ every cell is, on real highway-env and SUMO geometry."""
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import time
 from pathlib import Path
+
+import pytest
 
 from lkbench.bench.cells import expand, reference_cells
 from lkbench.bench.runner import CellState, jobs_of
@@ -61,3 +67,66 @@ def test_a_fast_suite_runs_records_and_publishes(tmp_path):
     assert sum("trained in a batch of 4" in log for log in logs) == 6  # 2 batches x 3 others
     written = write_leaderboards(results, tmp_path / "boards")
     assert (tmp_path / "boards" / "fast.md") in written
+
+
+@pytest.mark.slow
+def test_a_killed_batch_resumes_from_its_checkpoint_in_the_harness(tmp_path):
+    """kill -9 of a fast-path batch's process after its first checkpoint: the harness
+    retries the batch, which resumes from its checkpoint, and every record equals an
+    uninterrupted suite's (but wall times); config.json says where each run resumed."""
+    suite = tmp_path / "batch.yml"
+    suite.write_text(BATCH_SUITE)
+    whole = run_cli("bench", "--suite", str(suite), "--results", str(tmp_path / "whole"))
+    assert whole.returncode == 0, whole.stderr
+    results = tmp_path / "killed"
+    env = os.environ | {"LKBENCH_BATCH_CHECKPOINT_S": "0.5"}
+    harness = subprocess.Popen(
+        ["lkbench", "bench", "--suite", str(suite), "--results", str(results)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+    )  # fmt: skip
+    deadline = time.monotonic() + 300
+    while not list(results.glob("batch/*/run/batch-checkpoint.pkl")):
+        assert time.monotonic() < deadline and harness.poll() is None, "no checkpoint"
+        time.sleep(0.05)
+    workers = [p for p in Path("/proc").iterdir() if p.name.isdigit() and _is_worker(p, results)]
+    assert len(workers) == 1
+    os.kill(int(workers[0].name), signal.SIGKILL)
+    _, err = harness.communicate(timeout=600)
+    assert harness.returncode == 0, err.decode()
+    assert "retrying once" in err.decode()
+    for record in sorted((tmp_path / "whole" / "batch").glob("*/record.json")):
+        mine = read_json(results / "batch" / record.parent.name / "record.json")
+        assert _numbers(mine) == _numbers(read_json(record))
+        if "summary" in mine:
+            config = read_json(results / "batch" / record.parent.name / "run" / "config.json")
+            assert config["resumed"][0]["at_step"] > 0
+
+
+BATCH_SUITE = """\
+algorithms: [qlearn]
+terminations: [none]
+scenarios: [racetrack]
+seeds: [0, 1]
+steps: {qlearn: 20000}
+max_episode_steps: 300
+eval_episodes: 1
+curve_points: 2
+path: fast
+"""
+
+
+def _is_worker(proc: Path, results: Path) -> bool:
+    try:
+        cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return False
+    batch = [a for a in cmdline if str(results).encode() in a and b"/qlearn-" in a]
+    return b"lkbench.bench.worker" in cmdline and len(batch) == 2  # the batch, not a driver
+
+
+def _numbers(record: dict) -> tuple:
+    """What a resumed cell must reproduce: its summary without timings, its evaluation
+    and its curve."""
+    timing = {"wall_time_s", "steps_per_s"}
+    summary = {k: v for k, v in record.get("summary", {}).items() if k not in timing}
+    return summary, record["eval"], record.get("curve")

@@ -223,3 +223,58 @@ def test_a_batch_on_a_track_set_learns_what_the_reference_rotation_learns(tmp_pa
         assert summary["scenario"] == "gen-easy[1000:1003]"
         tracks_driven.add(tuple(r["distance_m"] for r in rows[:3]))
     assert len(tracks_driven) > 1  # the runs differ: not one run copied four times
+
+
+class _Killed(Exception):
+    """Stands for the kill that ends a batch mid-training."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["qlearn", "dqn-noreplay", "sac"])
+def test_a_killed_batch_resumes_from_its_checkpoint_as_if_never_stopped(tmp_path, algo):
+    """A batch of two seeds, checkpointed every step, killed at step 500 of 900 and run
+    again with resume: its episodes (but their wall times), curves and saved agents
+    are the uninterrupted batch's, and config.json says where it resumed."""
+    from lkbench.run.batch_state import checkpoint_path
+
+    def configs(name: str) -> list[TrainConfig]:
+        return [
+            TrainConfig(algo, "racetrack", tmp_path / f"{name}-{s}", termination="out-of-track",
+                        seed=s, steps=900, max_episode_steps=120, curve_points=3)
+            for s in (0, 1)
+        ]  # fmt: skip
+
+    def kill_at(step: int, _convergences) -> None:
+        if step == 500:
+            raise _Killed
+
+    whole, killed = configs("whole"), configs("killed")
+    train_batch(whole)
+    with pytest.raises(_Killed):
+        train_batch(killed, on_step=kill_at, checkpoint_every_s=0.0)
+    assert checkpoint_path(killed[0].out).is_file()
+    train_batch(killed, resume=True, checkpoint_every_s=0.0)
+    assert not checkpoint_path(killed[0].out).exists()  # removed when the batch finished
+
+    def without_wall_time(out):
+        return [{k: v for k, v in row.items() if k != "wall_time_s"} for row in episode_rows(out)]
+
+    for a, b in zip(whole, killed, strict=True):
+        assert without_wall_time(a.out) == without_wall_time(b.out)
+        assert read_curve(RunDir(a.out).curve) == read_curve(RunDir(b.out).curve)
+        assert read_json(RunDir(b.out).config)["resumed"][0]["at_step"] == 499
+        saved = sorted(p.name for p in a.out.iterdir() if p.suffix in (".zip", ".npz"))
+        assert saved
+        for name in saved:
+            assert _model_bytes(a.out / name) == _model_bytes(b.out / name), name
+
+
+def _model_bytes(path):
+    """A saved agent's learned numbers: a Q-table's file, an SB3 zip's policy weights
+    (its other entries carry their write time)."""
+    import zipfile
+
+    if path.suffix == ".npz":
+        return {k: v.tobytes() for k, v in np.load(path).items()}
+    with zipfile.ZipFile(path) as archive:
+        return archive.read("policy.pth")
