@@ -24,12 +24,14 @@ def test_there_are_records_to_check():
 def test_a_record_has_the_documented_shape(path: Path):
     """The schema (shipped in the package, documented in docs/record-format.md), and
     what a schema cannot say: the id is the directory's, one evaluation row per
-    evaluation episode, a learning curve exactly in protocol 2's training cells."""
+    evaluation episode (and track of a reference cell on a track set), a learning
+    curve exactly in protocol 2's training cells."""
     record = json.loads(path.read_text(), parse_constant=lambda c: pytest.fail(c))
     assert schema_problems(record) == []
     cell = record["cell"]
     assert record["cell_id"] == path.parent.name == cell["cell_id"]
-    assert len(record["eval"]["per_episode"]) == cell["eval_episodes"]
+    tracks = len(record["tracks"]) if "tracks" in record else 1  # a reference on a set
+    assert len(record["eval"]["per_episode"]) == cell["eval_episodes"] * tracks
     training = cell.get("kind") not in ("reference", "submitted")
     assert ("summary" in record) == training
     assert ("curve" in record) == (training and cell.get("protocol", 1) >= 2)
