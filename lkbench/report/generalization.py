@@ -131,10 +131,14 @@ def interval_text(value: tuple[float, float, float] | None) -> str:
     """``point [low, high]``, the point alone for an exact value, ``-`` for none."""
     if value is None:
         return "-"
-    point, low, high = value
-    if low == high:
-        return f"{point:.2f}"
-    return f"{point:.2f} [{low:.2f}, {high:.2f}]"
+    point, low, high = (_two_decimals(v) for v in value)
+    return point if low == high else f"{point} [{low}, {high}]"
+
+
+def _two_decimals(value: float) -> str:
+    """Two decimals, without the minus sign of a value that rounds to zero."""
+    text = f"{value:.2f}"
+    return "0.00" if text == "-0.00" else text
 
 
 def generalization_section(rows: list[dict[str, Any]]) -> list[str]:
