@@ -1,0 +1,142 @@
+"""The batched learners step for step against SB3's: given the same weights, the same
+batch and the same random numbers, one agent of a batch acts and updates as SB3's
+algorithm does (to float rounding), so the paths can differ only by their random
+streams and their envs (which tests/fast/test_equivalence.py compares)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+import torch
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+
+from lkbench.agents.builtin import BUILTINS
+from lkbench.fast.env import FastEnv
+from lkbench.fast.learners import batch_learner
+from lkbench.fast.nets import BatchMLP
+from lkbench.task.features import feature_set
+
+NAMES = feature_set("lane").names
+
+
+def _pair(algo: str) -> tuple[Any, Any, FastEnv]:
+    """A batch of one agent and the SB3 model it exports (the same weights)."""
+    params = BUILTINS[algo].hyperparameters("racetrack", {})
+    learner = batch_learner(algo, NAMES, params, [7])
+    env = FastEnv("racetrack", max_steps=80)
+    model = learner.agent(0, env).model
+    model.set_logger(configure(None, []))
+    return learner, model, env
+
+
+def _linears(module: torch.nn.Module) -> list[torch.nn.Linear]:
+    return [m for m in module.modules() if isinstance(m, torch.nn.Linear)]
+
+
+def _gap(batch: BatchMLP, module: torch.nn.Module) -> float:
+    """Largest difference between agent 0's weights and an SB3 network's."""
+    pairs = zip(batch.weights, batch.biases, _linears(module), strict=True)
+    return max(
+        max((w[0].T - lin.weight).abs().max().item(), (b[0] - lin.bias).abs().max().item())
+        for w, b, lin in pairs
+    )
+
+
+def _size(learner: Any) -> int:
+    """The learner's batch size (DQN without replay: 1)."""
+    return int(getattr(learner, "batch_size", None) or learner.params.batch_size)
+
+
+def _feed(learner: Any, model: Any, rng: np.random.Generator, tiles: int = 0) -> None:
+    """The same random batch for both memories' next draw (``tiles``: discrete actions,
+    indices below it; else actions in SB3's [-1, 1] box)."""
+    n, d = _size(learner), learner.memory.obs.shape[2]
+    obs, nxt = (torch.tensor(rng.normal(size=(n, d)), dtype=torch.float32) for _ in range(2))
+    if tiles:
+        act = torch.tensor(rng.integers(0, tiles, size=(n, 1)), dtype=torch.float32)
+    else:
+        act = torch.tensor(rng.uniform(-1, 1, size=(n, 3)), dtype=torch.float32)
+    rew = torch.tensor(rng.normal(size=n), dtype=torch.float32)
+    done = torch.tensor(rng.integers(0, 2, size=n), dtype=torch.float32)
+    batch = tuple(t[None] for t in (obs, act, rew, done, nxt))
+    learner.memory.sample = lambda rngs, size: batch
+    sb3_act = act.long() if tiles else act
+    samples = ReplayBufferSamples(obs, sb3_act, nxt, done[:, None], rew[:, None])
+    model.replay_buffer.sample = lambda size, env=None: samples
+
+
+def test_a_sac_update_is_sb3s():
+    """200 updates of the entropy coefficient, both critics, the actor and the targets,
+    the policy's noise drawn from the same generator state."""
+    learner, model, _ = _pair("sac")
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        _feed(learner, model, rng)
+        state = learner._noise[0].get_state()
+        learner._train()
+        torch.set_rng_state(state)
+        model.train(gradient_steps=1, batch_size=learner.params.batch_size)
+    policy = model.policy
+    heads = torch.nn.Sequential(*_linears(policy.actor.latent_pi), torch.nn.Linear(64, 6))
+    with torch.no_grad():
+        heads[-1].weight.copy_(torch.cat([policy.actor.mu.weight, policy.actor.log_std.weight]))
+        heads[-1].bias.copy_(torch.cat([policy.actor.mu.bias, policy.actor.log_std.bias]))
+    assert _gap(learner.actor, heads) < 1e-6
+    for k in range(2):
+        assert _gap(learner.critics[k], policy.critic.q_networks[k]) < 1e-6
+        assert _gap(learner.critic_targets[k], policy.critic_target.q_networks[k]) < 1e-6
+    assert learner.log_alpha[0].item() == pytest.approx(model.log_ent_coef.item(), abs=1e-6)
+    assert learner.log_alpha[0].item() < -0.05  # the coefficient did move
+
+
+def test_sac_explores_as_sb3_samples():
+    """Past the warm-up, the batch's stochastic action is SB3's ``predict`` with
+    ``deterministic=False`` from the same noise, step after step of an episode."""
+    learner, model, env = _pair("sac")
+    obs, _ = env.reset(seed=0)
+    learner.begin(obs[None])
+    for _ in range(50):
+        state = learner._noise[0].get_state()
+        action = learner.act(5_000, 80_000)[0]
+        torch.set_rng_state(state)
+        expected, _ = model.predict(obs.astype(np.float32), deterministic=False)
+        np.testing.assert_allclose(action, expected, atol=1e-6)
+        obs, *_ = env.step(action)
+        learner.restart(0, obs)
+
+
+@pytest.mark.parametrize("algo", ["ddac", "td3"])
+def test_ddac_and_td3_updates_are_sb3s(algo):
+    """200 updates (TD3: two critics, the policy delay, the targets every second one).
+    TD3's target smoothing is turned off on both sides: each path draws its noise from
+    its own stream (numpy's per agent, torch's global), the only part not compared."""
+    learner, model, _ = _pair(algo)
+    if algo == "td3":
+        learner.target_noise = model.target_policy_noise = 0.0
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        _feed(learner, model, rng)
+        learner._train()
+        model.train(gradient_steps=1, batch_size=learner.params.batch_size)
+    policy = model.policy
+    assert _gap(learner.actor, policy.actor.mu) < 1e-6
+    assert _gap(learner.actor_target, policy.actor_target.mu) < 1e-6
+    for k, critic in enumerate(learner.critics):
+        assert _gap(critic, policy.critic.q_networks[k]) < 1e-6
+        assert _gap(learner.critic_targets[k], policy.critic_target.q_networks[k]) < 1e-6
+
+
+@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay"])
+def test_dqn_updates_are_sb3s(algo):
+    """200 Huber updates over the tiles' binary inputs, each agent's gradients clipped
+    to norm 10 as SB3 clips one model's (with replay: batches of 64; without: of 1)."""
+    learner, model, _ = _pair(algo)
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        _feed(learner, model, rng, tiles=learner.actions.n)
+        learner._train()
+        model.train(gradient_steps=1, batch_size=_size(learner))
+    assert _gap(learner.q_net, model.q_net.q_net) < 1e-6
