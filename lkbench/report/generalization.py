@@ -40,7 +40,7 @@ SCORE_COLUMNS = (
 PARTS = ("train", "test", "test_grip")
 
 
-def reference_distances(references: list[dict[str, Any]], driver: str) -> dict[str, list[dict]]:
+def driver_rows_by_set(references: list[dict[str, Any]], driver: str) -> dict[str, list[dict]]:
     """A driver's rows by track set, from the reference records that drove sets."""
     return {
         record["cell"]["scenario"]: record["tracks"]
@@ -70,7 +70,7 @@ def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> li
     """A row per agent, training set and scheme (IQM [low, high] of each score column
     over seeds), then the scripted driver's row per held-out set; empty when no run has
     held-out tracks."""
-    reference = reference_distances(references, REFERENCE_DRIVER)
+    reference = driver_rows_by_set(references, REFERENCE_DRIVER)
     groups: dict[tuple[str, str, str], list[dict[str, float]]] = defaultdict(list)
     test_sets: set[str] = set()
     for run in runs:
@@ -91,7 +91,7 @@ def generalization_rows(runs: list[Run], references: list[dict[str, Any]]) -> li
             values = [c[key] for c in cells if key in c]
             row[key] = stratified_bootstrap_ci([values]) if len(values) == len(cells) else None
         rows.append(row)
-    scripted = reference_distances(references, SCRIPTED_ROW)
+    scripted = driver_rows_by_set(references, SCRIPTED_ROW)
     for test in sorted(test_sets):
         if test in scripted and test in reference:
             value = float(np.mean(scores(scripted[test], reference[test])))
