@@ -2,7 +2,8 @@
 statistics: ``lkbench compare``.
 
 For each task (scenario x scheme x reward) and algorithm both suites have: the IQM
-with its 95% stratified bootstrap interval of episodes to converge and of evaluation
+with its 95% stratified bootstrap interval of episodes to converge, of environment
+steps to converge (both censored at the budget, as the leaderboard's) and of evaluation
 laps on each path, whether the intervals overlap, and the probability that a run of
 the first suite has the larger value (0.5: neither path is ahead). Then each claim's
 verdict on each suite, and whether they agree. The rule of docs/fast-path.md: a suite's
@@ -26,6 +27,7 @@ from lkbench.report.stats import probability_of_improvement, stratified_bootstra
 #: The measures compared: name -> the value of a run.
 MEASURES: dict[str, Callable[[Run], float | None]] = {
     "episodes to converge": lambda r: float(r.episodes),
+    "steps to converge": lambda r: float(r.steps),
     "evaluation laps": lambda r: r.evaluation["laps"],
 }
 
@@ -45,6 +47,10 @@ class Comparison:
     @property
     def overlap(self) -> bool:
         return self.first[1] <= self.second[2] and self.second[1] <= self.first[2]
+
+    @property
+    def scenario(self) -> str:
+        return self.task.split(" ", 1)[0]
 
 
 def _groups(suite: SuiteResults) -> dict[tuple[str, str], list[Run]]:
@@ -117,6 +123,54 @@ def equivalence_pairs(results: Path) -> list[tuple[str, str]]:
             results / p.parent.name.replace(FAST_PREFIX, REFERENCE_PREFIX, 1) / "suite.json"
         ).is_file()
     ]
+
+
+def equivalence_gaps(results: Path) -> list[Comparison]:
+    """The measures whose fast-path interval misses the reference path's, over every
+    pair: what a fast-path suite's page must not pass off as the reference's."""
+    return [
+        c
+        for fast, reference in equivalence_pairs(results)
+        for c in compare(*load_pair(results, fast, reference))
+        if not c.overlap
+    ]
+
+
+def suite_gaps(suite: SuiteResults, gaps: list[Comparison]) -> list[Comparison]:
+    """The failed equivalences that concern a fast-path suite: those of its (scenario,
+    algorithm) pairs; none for a suite of the reference path."""
+    if suite.suite.get("path") != "fast":
+        return []
+    present = {(run.scenario, run.contestant) for run in suite.runs}
+    return [g for g in gaps if (g.scenario, g.algo) in present]
+
+
+#: What a suite page says above its list of failed equivalences.
+GAPS_NOTE = (
+    "This suite ran on the fast path. On tuning seeds these measures' intervals missed "
+    "the reference path's (leaderboards/equivalence.md), so under the same names they "
+    "describe the fast path's task only; docs/fast-path.md says why they differ."
+)
+
+
+def gap_text(gap: Comparison) -> str:
+    """One failed equivalence in a line."""
+
+    def iqm(v: tuple[float, float, float]) -> str:
+        return f"{v[0]:,.1f} [{v[1]:,.1f}, {v[2]:,.1f}]"
+
+    return (
+        f"{gap.algo} on {gap.scenario}, {gap.measure}: fast path {iqm(gap.first)}, "
+        f"reference path {iqm(gap.second)}, P(fast > reference) {gap.probability:.2f}"
+    )
+
+
+def gaps_markdown(gaps: list[Comparison]) -> list[str]:
+    """A suite page's section of its failed equivalences (nothing when there are none)."""
+    if not gaps:
+        return []
+    heading = "## Not shown equivalent to the reference path"
+    return [heading, "", GAPS_NOTE, "", *[f"- {gap_text(g)}" for g in gaps], ""]
 
 
 def equivalence_page(results: Path) -> str | None:

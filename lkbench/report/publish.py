@@ -23,7 +23,13 @@ from lkbench.report.claims import (
     markdown_claims,
     withheld_while_partial,
 )
-from lkbench.report.equivalence import equivalence_page
+from lkbench.report.equivalence import (
+    Comparison,
+    equivalence_gaps,
+    equivalence_page,
+    gaps_markdown,
+    suite_gaps,
+)
 from lkbench.report.figures import (
     convergence_figure,
     efficiency_figure,
@@ -94,8 +100,10 @@ def markdown(
     claims,
     figures,
     held_out: list[dict[str, Any]] | None = None,
+    gaps: list[Comparison] | None = None,
 ) -> str:
-    """A suite's leaderboard page; ``held_out``: its generalization rows, if any."""
+    """A suite's leaderboard page; ``held_out``: its generalization rows, if any;
+    ``gaps``: the fast path's failed equivalences that concern it."""
     spec = suite.suite
     lines = [
         f"# lkbench leaderboard: {suite.name}",
@@ -122,6 +130,7 @@ def markdown(
         "cell's mean over its evaluation episodes (fixed seeds, deterministic actions). "
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
+        *gaps_markdown(gaps or []),
         *lane_keeping_section(rows),
         *generalization_section(held_out or []),
         *(
@@ -252,6 +261,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
     """Write every suite's files and the page; return what was written."""
     out.mkdir(parents=True, exist_ok=True)
     written, sections = [], []
+    gaps = equivalence_gaps(results)
     for directory in suite_directories(results):
         suite = load_suite_results(directory)
         if not suite.runs:
@@ -261,7 +271,8 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         claims = [] if is_tuning(suite.name) else claims_of(suite)  # tuning: no claims
         figures = suite_figures(suite, rows, out, held_out)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
-        page_text = markdown(suite, rows, claims, figures, held_out)
+        mine = suite_gaps(suite, gaps)
+        page_text = markdown(suite, rows, claims, figures, held_out, mine)
         write_atomic(out / f"{suite.name}.md", page_text.encode())
         written += [out / f"{suite.name}.csv", out / f"{suite.name}.md", *figures]
         sections.append(
@@ -274,6 +285,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "claims": claims,
                 "figures": figures,
                 "generalization": held_out,
+                "gaps": mine,
                 "kind": "tuning"
                 if is_tuning(suite.name)
                 else "reported"

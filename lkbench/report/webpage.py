@@ -16,6 +16,7 @@ import html
 from pathlib import Path
 from typing import Any
 
+from lkbench.report.equivalence import GAPS_NOTE, gap_text
 from lkbench.report.generalization import interval_text, shown_columns
 from lkbench.report.leaderboard import LANE_TABLE, lane_rows
 
@@ -188,6 +189,10 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
     parts.append(f"<p>{html.escape(s['description'])}</p>")
     parts.append(f'<p class="note">{html.escape(s["coverage"])}</p>')
     parts.append(results_table(s["rows"]))
+    if s.get("gaps"):
+        parts.append(f'<p class="note">{html.escape(GAPS_NOTE)}</p><ul class="note">')
+        parts.extend(f"<li>{html.escape(gap_text(g))}</li>" for g in s["gaps"])
+        parts.append("</ul>")
     if s["claims"]:
         parts.append("<h3>The paper's claims</h3>")
         parts.append(claims_table(s["claims"]))

@@ -108,9 +108,9 @@ def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
     later = [_run("dqn", "none", s, episodes=100 + s) for s in range(5)]
     a, b, c = (SuiteResults(name, {}, runs, 5) for name, runs in
                (("fast", same), ("reference", same), ("slow", later)))  # fmt: skip
-    (episodes, laps) = compare(a, b)
-    assert episodes.overlap and episodes.probability == 0.5 and laps.overlap
-    (apart, _) = compare(c, a)
+    (episodes, steps, laps) = compare(a, b)
+    assert episodes.overlap and episodes.probability == 0.5 and steps.overlap and laps.overlap
+    (apart, _, _) = compare(c, a)
     assert not apart.overlap and apart.probability == 1.0
     text = markdown(a, c)
     assert "| oval none penalised | dqn | episodes to converge |" in text and "**no**" in text
@@ -128,5 +128,25 @@ def test_the_equivalence_page_pairs_each_fast_suite_with_its_reference_twin(tmp_
     assert equivalence_pairs(tmp_path) == [("tune-path-fast", "tune-path-reference")]
     page = equivalence_page(tmp_path)
     assert page is not None and "## tune-path-fast against tune-path-reference" in page
-    assert page.count("| racetrack none penalised |") == 6  # 3 agents x 2 measures
+    assert page.count("| racetrack none penalised |") == 9  # 3 agents x 3 measures
     assert equivalence_page(tmp_path / "quick") is None
+
+
+def test_a_fast_path_page_lists_the_measures_whose_equivalence_failed():
+    """Only a fast-path suite's page, only its (scenario, algorithm) pairs: a reference
+    suite of the same cells, or a fast suite of other agents, lists nothing."""
+    from lkbench.report.equivalence import Comparison, gaps_markdown, suite_gaps
+    from lkbench.report.leaderboard import SuiteResults
+
+    gap = Comparison("oval none penalised", "dqn", "episodes to converge",
+                     (30.0, 16.0, 47.0), (96.0, 53.0, 362.0), 0.04)  # fmt: skip
+    other = dataclasses.replace(gap, algo="ddac")
+    runs = [_run("dqn", "none", s) for s in range(5)]
+    fast = SuiteResults("fast", {"path": "fast"}, runs, 5)
+    assert suite_gaps(fast, [gap, other]) == [gap]
+    assert suite_gaps(SuiteResults("reference", {"path": "reference"}, runs, 5), [gap]) == []
+    assert suite_gaps(SuiteResults("fast", {"path": "fast"}, [], 5), [gap]) == []
+    text = "\n".join(gaps_markdown([gap]))
+    assert "## Not shown equivalent to the reference path" in text
+    assert "- dqn on oval, episodes to converge: fast path 30.0 [16.0, 47.0]" in text
+    assert gaps_markdown([]) == []
