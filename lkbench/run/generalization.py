@@ -101,17 +101,18 @@ def run_on_tracks(
     noise_band: tuple[float, float] | None = None,
     on_track: Callable[[str], None] | None = None,
 ) -> list[dict[str, Any]]:
-    """A finished run's rows on every track of ``spec``: the agent is loaded once, each
-    track gets its own env (the run's features, scheme none, the run's step limit)."""
+    """A finished run's rows on every track of ``spec``: the agent is loaded once (on
+    the first track's env, which then drives that track), each other track gets its
+    own env (the run's features, scheme none, the run's step limit)."""
     tracks = track_set(spec)
     cfg, agent, first = load_run(
         run_dir, tracks[0], termination=EVAL_TERMINATION, grip_band=grip_band,
         noise_band=noise_band,
     )  # fmt: skip
-    first.close()
     driven = cfg | {"termination": EVAL_TERMINATION, "grip_band": grip_band}
     driven |= {"noise_band": noise_band}
-    make = lambda track: make_env(driven, track)  # noqa: E731
+    built = {tracks[0]: first}
+    make = lambda track: built.pop(track, None) or make_env(driven, track)  # noqa: E731
     return track_rows(drive_tracks(lambda env: agent, tracks, make, episodes, on_track))
 
 
