@@ -150,3 +150,9 @@ def test_a_fast_path_page_lists_the_measures_whose_equivalence_failed():
     assert "## Not shown equivalent to the reference path" in text
     assert "- dqn on oval, episodes to converge: fast path 30.0 [16.0, 47.0]" in text
     assert gaps_markdown([]) == []
+    from lkbench.report.webpage import page
+
+    section = {"name": "fast", "description": "", "coverage": "", "rows": [], "claims": [],
+               "figures": [], "provenance": {}, "gaps": [gap], "kind": "reported",
+               "complete": True, "cells": 5}  # fmt: skip
+    assert "<li>dqn on oval, episodes to converge: fast path 30.0" in page([section])
