@@ -12,8 +12,8 @@
 # tracks, on the held-out ones and the gap, with a figure of the held-out score
 # against the number of training tracks. Learned: a lap in one training episode.
 # On the fast path (its rotation is the reference path's TrackRotation to the bit for
-# Q-learning, tests/fast/test_batch.py); TD3 and SAC have no tuning-seed comparison of
-# the two paths yet (docs/fast-path.md): their rows are not reported until they have.
+# Q-learning, tests/fast/test_batch.py; every batched learner updates as the reference
+# path's step for step, tests/fast/test_updates.py; docs/generalization.md).
 # Budgets and settings: the benchmark's own (lkbench/hyperparams/*.yml).
 description: 6 agents trained on 1, 10 and 100 generated tracks (grip 0.8-1.0), scored on 50 held-out tracks (and at grip 0.6-0.7)
 reported: true
