@@ -101,19 +101,25 @@ def test_same_seed_same_episodes(tmp_path, algo):
 def test_a_reloaded_agent_acts_as_the_trained_one(tmp_path, algo):
     """The saved agent, reloaded the way ``lkbench eval`` does (hyperparameters back from
     config.json, keys sorted), picks the trained agent's action on every observation of
-    a rollout: a loader that dropped the weights or coded states differently fails."""
+    a rollout: a loader that dropped the weights or coded states differently fails.
+    A short run may end with a policy that picks one action everywhere (which seed does
+    depends on the CPU's float rounding): the next seed is tried, so that the equality
+    below is never that of two constant policies."""
     cfg = tiny_config(algo, tmp_path / "unused")
     env = make_env(cfg)
     spec = BUILTINS[algo]
     params = spec.hyperparameters(env.scenario.name, TINY_HYPERPARAMETERS[algo])
-    trained = spec.build(env, params, 3, None)
-    trained.learn(3000, lambda step: True)
+    for seed in (3, 4, 5, 6):
+        trained = spec.build(env, params, seed, None)
+        trained.learn(3000, lambda step: True)
+        observations = _rollout_observations(make_env(cfg), trained)
+        actions = np.array([trained.act(obs) for obs in observations])
+        if len(np.unique(actions, axis=0)) > 1:
+            break
+    assert len(np.unique(actions, axis=0)) > 1, "the trained agent must act on its state"
     trained.save(tmp_path)
     write_json(tmp_path / "hp.json", dataclasses.asdict(params))
     reloaded = spec.load(tmp_path, make_env(cfg), spec.params(**read_json(tmp_path / "hp.json")))
-    observations = _rollout_observations(make_env(cfg), trained)
-    actions = np.array([trained.act(obs) for obs in observations])
-    assert len(np.unique(actions, axis=0)) > 1, "the trained agent must act on its state"
     np.testing.assert_array_equal(actions, [reloaded.act(obs) for obs in observations])
 
 
