@@ -36,8 +36,11 @@ STEPS_PER_SECOND = {
     "sac": 170.0,
 }
 #: Training throughput per seed of the fast path over the reference path's, idle
-#: machine (benchmarks/fast_speed.py --steps 6000 --batch 20, docs/fast-path.md).
-FAST_SPEEDUP = {"qlearn": 8.7, "dqn": 10.0, "dqn-noreplay": 5.7, "ddac": 9.3, "td3": 9.3}
+#: machine (benchmarks/fast_speed.py --steps 6000 --batch 20, docs/fast-path.md; qlearn and
+#: dqn-noreplay measured 2026-12-18, the others earlier sessions on this kind of machine).
+FAST_SPEEDUP = {
+    "qlearn": 11.4, "dqn": 12.0, "dqn-noreplay": 41.3, "ddac": 8.5, "td3": 9.8, "sac": 9.2,
+}  # fmt: skip
 #: Evaluation steps per second (deterministic actions, no learning) and the fixed
 #: cost of a cell's process (interpreter, torch import, env build).
 EVAL_STEPS_PER_SECOND = 1500.0

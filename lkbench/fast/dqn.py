@@ -18,7 +18,7 @@ replay of the reference run; docs/fast-path.md compares their distributions.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -29,10 +29,13 @@ from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
 from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, clip_per_agent, train_if_due
-from lkbench.fast.qlearn import code_tiles
+from lkbench.fast.qlearn import active_tiles
 
 #: SB3's DQN clips each update's gradients to this norm.
 MAX_GRAD_NORM = 10.0
+#: learning_starts of DQN without replay as lkbench.agents.sb3 configures SB3: it
+#: trains from the second step on, on the transition of the step before.
+NOREPLAY_LEARNING_STARTS = 1
 
 
 def linear_schedule(start: float, end: float, fraction: float, done: float) -> float:
@@ -40,6 +43,41 @@ def linear_schedule(start: float, end: float, fraction: float, done: float) -> f
     if done > fraction:
         return end
     return start + done * (end - start) / fraction
+
+
+class EpsilonGreedy:
+    """SB3 DQN's exploration for a batch of agents: a uniform action from the agent's
+    own generator while warming up (``learning_starts``) or with probability epsilon
+    (SB3's linear schedule), else the greedy one."""
+
+    def __init__(self, params: Any, seeds: Sequence[int], learning_starts: int) -> None:
+        self.params = params
+        self.learning_starts = learning_starts
+        self.actions = ActionTiles(params.steer_tiles)
+        self.table = self.actions.table.astype(np.float64)
+        self.rngs = [np.random.default_rng(seed) for seed in seeds]
+        self.chosen = np.zeros(len(seeds), dtype=np.int64)
+        """Each agent's last action, as an index into the action tiles."""
+
+    def __call__(self, step: int, total_steps: int, greedy: Callable[[], np.ndarray]) -> np.ndarray:
+        """Every agent's SCR action for step ``step`` (``greedy()`` is called only
+        when some agent exploits)."""
+        p = self.params
+        eps = linear_schedule(
+            p.exploration_initial_eps,
+            p.exploration_final_eps,
+            p.exploration_fraction,
+            (step - 1) / total_steps,
+        )
+        warming = step - 1 < self.learning_starts
+        best = None if warming else greedy()
+        for b, rng in enumerate(self.rngs):
+            if warming or rng.uniform() < eps:
+                self.chosen[b] = int(rng.integers(self.actions.n))
+            else:
+                assert best is not None
+                self.chosen[b] = int(best[b])
+        return self.table[self.chosen]
 
 
 class BatchDQN:
@@ -56,11 +94,13 @@ class BatchDQN:
         self.replay = isinstance(params, DQNParams)
         self.buffer_size = params.buffer_size if isinstance(params, DQNParams) else 1
         self.batch_size = params.batch_size if isinstance(params, DQNParams) else 1
-        self.learning_starts = params.learning_starts if isinstance(params, DQNParams) else 1
+        self.learning_starts = (
+            params.learning_starts if isinstance(params, DQNParams) else NOREPLAY_LEARNING_STARTS
+        )
         self.train_freq = params.train_freq if isinstance(params, DQNParams) else 1
         self.gradient_steps = params.gradient_steps if isinstance(params, DQNParams) else 1
-        self.actions = ActionTiles(params.steer_tiles)
-        self._table = self.actions.table.astype(np.float64)
+        self.explore = EpsilonGreedy(params, self.seeds, self.learning_starts)
+        self.actions = self.explore.actions
         self.feature_names = feature_names
         self._states = (
             StateTiles(
@@ -78,13 +118,10 @@ class BatchDQN:
         self.optimizer = torch.optim.Adam(
             self.q_net.parameters(), lr=params.learning_rate, fused=True
         )
-        self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch = len(self.seeds)
         self.memory = BatchMemory(batch, self.buffer_size, inputs, 1)  # action tile indices
         self._current = torch.zeros(batch, inputs)
-        self._chosen = np.zeros(batch, dtype=np.int64)
         self._step = 0
-        self._total = 1
 
     # --- inputs ------------------------------------------------------------------------
 
@@ -92,8 +129,7 @@ class BatchDQN:
         """The network's input of observations: the features, or the binary tiles."""
         if self._states is None:  # a copy: the env's buffer is overwritten by its next step
             return torch.tensor(np.asarray(obs, dtype=np.float32))
-        index = np.empty((obs.shape[0], self.params.tilings), dtype=np.int64)
-        code_tiles(obs, *self._coding, index)  # type: ignore[call-arg]
+        index = active_tiles(obs, self._coding, self.params.tilings)
         out = torch.zeros(obs.shape[0], self.params.table_size)
         out.scatter_(1, torch.as_tensor(index), 1.0)
         return out
@@ -104,30 +140,18 @@ class BatchDQN:
         self._current = self.encode(obs)
 
     def act(self, step: int, total_steps: int) -> np.ndarray:
-        self._step, self._total = step, total_steps
-        p = self.params
-        done = (step - 1) / total_steps
-        eps = linear_schedule(
-            p.exploration_initial_eps, p.exploration_final_eps, p.exploration_fraction, done
-        )
-        warming = step - 1 < self.learning_starts
-        greedy = None
-        if not warming:
-            with torch.no_grad():
-                greedy = self.q_net(self._current.unsqueeze(1)).squeeze(1).argmax(dim=1).numpy()
-        for b, rng in enumerate(self._rngs):
-            if warming or rng.uniform() < eps:
-                self._chosen[b] = int(rng.integers(self.actions.n))
-            else:
-                assert greedy is not None
-                self._chosen[b] = int(greedy[b])
-        return self._table[self._chosen]
+        self._step = step
+        return self.explore(step, total_steps, self._greedy)
+
+    def _greedy(self) -> np.ndarray:
+        with torch.no_grad():
+            return self.q_net(self._current.unsqueeze(1)).squeeze(1).argmax(dim=1).numpy()
 
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
         next_input = self.encode(obs)
-        self.memory.add(self._current, self._chosen[:, None], reward, terminated, next_input)
+        self.memory.add(self._current, self.explore.chosen[:, None], reward, terminated, next_input)
         self._current = next_input
         step = self._step
         if step % max(self.params.target_update_interval, 1) == 0:
@@ -135,7 +159,7 @@ class BatchDQN:
         train_if_due(step, self.learning_starts, self.train_freq, self.gradient_steps, self._train)
 
     def _train(self) -> None:
-        obs, tiles, rew, done, nxt = self.memory.sample(self._rngs, self.batch_size)
+        obs, tiles, rew, done, nxt = self.memory.sample(self.explore.rngs, self.batch_size)
         act = tiles.squeeze(-1).long()
         with torch.no_grad():
             best_next = self.q_target(nxt).max(dim=2).values
@@ -156,25 +180,40 @@ class BatchDQN:
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DQN on ``env`` (the reference path's agent: saved as
         model.zip, loaded and evaluated as any)."""
-        from stable_baselines3 import DQN
-
-        from lkbench.agents.sb3 import SB3Agent, _discrete_env
-
-        wrapped, actions, states = _discrete_env(env, self.params)
-        model = DQN(
-            "MlpPolicy",
-            wrapped,
-            buffer_size=1,
-            learning_rate=self.params.learning_rate,
-            gamma=self.params.gamma,
-            policy_kwargs={"net_arch": list(self.params.net_arch)},
-            seed=self.seeds[b],
-            device="cpu",
+        online, target = (
+            [(w[b], bias[b]) for w, bias in zip(net.weights, net.biases, strict=True)]
+            for net in (self.q_net, self.q_target)
         )
-        for net, batch in ((model.q_net, self.q_net), (model.q_net_target, self.q_target)):
-            linears = [m for m in net.q_net if isinstance(m, torch.nn.Linear)]
-            with torch.no_grad():
-                for linear, w, bias in zip(linears, batch.weights, batch.biases, strict=True):
-                    linear.weight.copy_(w[b].T)
-                    linear.bias.copy_(bias[b])
-        return SB3Agent(model, env, actions, states)
+        return sb3_dqn(self.params, env, self.seeds[b], online=online, target=target)
+
+
+Layers = Sequence[tuple[Any, Any]]
+"""A network's layers as (weight, bias) pairs, weights stored inputs x outputs (a
+tensor or an array)."""
+
+
+def sb3_dqn(params: Any, env: gym.Env, seed: int, online: Layers, target: Layers) -> Any:
+    """An SB3 DQN agent on ``env`` with these online and target networks' weights: how
+    every batched DQN agent becomes the reference path's (saved, loaded, evaluated)."""
+    from stable_baselines3 import DQN
+
+    from lkbench.agents.sb3 import SB3Agent, _discrete_env
+
+    wrapped, actions, states = _discrete_env(env, params)
+    model = DQN(
+        "MlpPolicy",
+        wrapped,
+        buffer_size=1,
+        learning_rate=params.learning_rate,
+        gamma=params.gamma,
+        policy_kwargs={"net_arch": list(params.net_arch)},
+        seed=seed,
+        device="cpu",
+    )
+    for net, layers in ((model.q_net, online), (model.q_net_target, target)):
+        linears = [m for m in net.q_net if isinstance(m, torch.nn.Linear)]
+        with torch.no_grad():
+            for linear, (w, bias) in zip(linears, layers, strict=True):
+                linear.weight.copy_(torch.as_tensor(w).T)
+                linear.bias.copy_(torch.as_tensor(bias))
+    return SB3Agent(model, env, actions, states)

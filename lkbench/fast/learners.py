@@ -42,7 +42,7 @@ class BatchLearner(Protocol):
 BATCH_LEARNERS = {
     "qlearn": "lkbench.fast.qlearn:BatchQLearning",
     "dqn": "lkbench.fast.dqn:BatchDQN",
-    "dqn-noreplay": "lkbench.fast.dqn:BatchDQN",
+    "dqn-noreplay": "lkbench.fast.online_dqn:noreplay_learner",
     "ddac": "lkbench.fast.ddpg:BatchTD3",
     "td3": "lkbench.fast.ddpg:BatchTD3",
     "sac": "lkbench.fast.sac:BatchSAC",

@@ -62,6 +62,13 @@ def update(weights, tiles, actions, q, reward, next_q, terminated, gamma, step_s
             weights[b, tiles[b, t], a] = old[t] + delta
 
 
+def active_tiles(obs: np.ndarray, coding: tuple[np.ndarray, ...], tilings: int) -> np.ndarray:
+    """Every agent's active tile indices (B x tilings) under ``StateTiles.arrays()``."""
+    out = np.empty((obs.shape[0], tilings), dtype=np.int64)
+    code_tiles(obs, *coding, out)  # type: ignore[call-arg]  # numba's signature
+    return out
+
+
 class BatchQLearning:
     """B tile-coded Q-learners (one seed each) over the same observation entries, as a
     :class:`lkbench.fast.learners.BatchLearner`."""
@@ -84,9 +91,7 @@ class BatchQLearning:
         self._chosen = np.zeros(batch, dtype=np.int64)
 
     def _code(self, obs: np.ndarray) -> np.ndarray:
-        out = np.empty((obs.shape[0], self.params.tilings), dtype=np.int64)
-        code_tiles(obs, *self._coding, out)  # type: ignore[call-arg]  # numba's signature
-        return out
+        return active_tiles(obs, self._coding, self.params.tilings)
 
     def begin(self, obs: np.ndarray) -> None:
         self._tiles = self._code(obs)

@@ -14,6 +14,7 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
 from lkbench.agents.builtin import BUILTINS
+from lkbench.fast.dqn import BatchDQN
 from lkbench.fast.env import FastEnv
 from lkbench.fast.learners import batch_learner
 from lkbench.fast.nets import BatchMLP
@@ -22,10 +23,10 @@ from lkbench.task.features import feature_set
 NAMES = feature_set("lane").names
 
 
-def _pair(algo: str) -> tuple[Any, Any, FastEnv]:
+def _pair(algo: str, make: Any = batch_learner) -> tuple[Any, Any, FastEnv]:
     """A batch of one agent and the SB3 model it exports (the same weights)."""
     params = BUILTINS[algo].hyperparameters("racetrack", {})
-    learner = batch_learner(algo, NAMES, params, [7])
+    learner = make(algo, NAMES, params, [7])
     env = FastEnv("racetrack", max_steps=80)
     model = learner.agent(0, env).model
     model.set_logger(configure(None, []))
@@ -132,8 +133,10 @@ def test_ddac_and_td3_updates_are_sb3s(algo):
 @pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay"])
 def test_dqn_updates_are_sb3s(algo):
     """200 Huber updates over the tiles' binary inputs, each agent's gradients clipped
-    to norm 10 as SB3 clips one model's (with replay: batches of 64; without: of 1)."""
-    learner, model, _ = _pair(algo)
+    to norm 10 as SB3 clips one model's (with replay: batches of 64; without: of 1, the
+    dense learner, which trains DQN without replay on features or deeper networks;
+    tests/fast/test_online_dqn.py tests the sparse one the benchmark's settings take)."""
+    learner, model, _ = _pair(algo, lambda _algo, *args: BatchDQN(*args))
     rng = np.random.default_rng(2)
     for _ in range(200):
         _feed(learner, model, rng, tiles=learner.actions.n)
