@@ -16,7 +16,7 @@ run is another sample of the algorithm, not a replay of SB3's.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -47,6 +47,13 @@ def scale(action: np.ndarray) -> np.ndarray:
 def unscale(scaled: np.ndarray) -> np.ndarray:
     """SB3's ``unscale_action``: [-1, 1] -> the action box."""
     return LOW + 0.5 * (scaled + 1.0) * (HIGH - LOW)
+
+
+def predicted(scaled: torch.Tensor) -> np.ndarray:
+    """A deterministic actor's output as SB3's ``predict`` returns it: unscaled in
+    float32, with the float32 bounds of the action space."""
+    a = scaled.numpy()
+    return ACTION_LOW + (0.5 * (a + 1.0) * (ACTION_HIGH - ACTION_LOW))
 
 
 class BatchTD3:
@@ -150,6 +157,10 @@ class BatchTD3:
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = copied(obs)
+
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        actor = self.actor.agent_network(b)
+        return lambda obs: predicted(actor(copied(obs)))
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DDPG/TD3 on ``env`` (saved as model.zip, loaded and

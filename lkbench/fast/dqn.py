@@ -177,6 +177,10 @@ class BatchDQN:
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = self.encode(obs[None])[0]
 
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        q_net = self.q_net.agent_network(b)
+        return lambda obs: self.explore.table[q_net(self.encode(obs)).argmax(dim=1).numpy()]
+
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DQN on ``env`` (the reference path's agent: saved as
         model.zip, loaded and evaluated as any)."""

@@ -7,7 +7,7 @@ and random stream, so a batch of B is B independent runs.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from importlib import import_module
 from typing import Any, Protocol
 
@@ -33,6 +33,11 @@ class BatchLearner(Protocol):
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         """Env b was reset: its first observation."""
+
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        """Agent b's deterministic policy as it stands, observations (N x d) -> SCR
+        actions (N x 3): the actions its exported agent (``agent``) takes, in the
+        learner's own code (the learning curve's evaluations)."""
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as the reference path's agent on ``env`` (evaluate, save)."""

@@ -57,6 +57,27 @@ class BatchMLP(torch.nn.Module):
             x = torch.tanh(x)
         return x
 
+    def agent_network(self, b: int) -> Callable[[torch.Tensor], torch.Tensor]:
+        """Agent b's network as it stands, on its own (N x in -> N x out, no gradient):
+        an evaluation's forward pass, one matrix product per layer as SB3's
+        ``nn.Linear`` computes it (the same float32 bits). Its layers are copies taken
+        once, which makes a step of one observation three times cheaper than slicing
+        the batch's tensors at every step."""
+        with torch.no_grad():
+            layers = [(w[b].clone(), bias[b].clone()) for w, bias in
+                      zip(self.weights, self.biases, strict=True)]  # fmt: skip
+        last, tanh = len(layers) - 1, self.out_activation == "tanh"
+
+        def forward(x: torch.Tensor) -> torch.Tensor:
+            with torch.no_grad():
+                for k, (w, bias) in enumerate(layers):
+                    x = torch.addmm(bias, x, w)
+                    if k < last:
+                        x = torch.relu(x)
+                return torch.tanh(x) if tanh else x
+
+        return forward
+
     def copy_from(self, other: BatchMLP, tau: float = 1.0) -> None:
         """Polyak update towards ``other`` (tau 1: a copy), every agent at once."""
         with torch.no_grad():

@@ -30,7 +30,7 @@ updates equal SB3's, and runs equal to the dense learner's.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -141,17 +141,19 @@ def _forward(w1, b1, w2, b2, b, rows, n, pre, q):
 
 
 @njit(cache=True, nogil=True)
-def greedy_actions(net, row_step, tiles, t, lr, out):
-    """Every agent's argmax_a Q(s, a) on its current weights."""
+def greedy_actions(net, row_step, agents, tiles, t, lr, out):
+    """argmax_a Q(s_i, a) of agent ``agents[i]`` on its current weights, for every
+    state i (training: agent i's own; an evaluation: one agent's many)."""
     w1, b1, w2, b2, m1, v1 = net[0], net[1], net[2], net[3], net[4], net[5]
     rows = np.empty(tiles.shape[1], dtype=np.int64)
     pre, q = np.empty(w1.shape[2]), np.empty(w2.shape[2])
-    for b in range(tiles.shape[0]):
-        n = _unique(tiles, b, rows)
+    for i in range(tiles.shape[0]):
+        b = agents[i]
+        n = _unique(tiles, i, rows)
         for k in range(n):
             bring_up(w1, m1, v1, row_step, b, rows[k], t, lr)
         _forward(w1, b1, w2, b2, b, rows, n, pre, q)
-        out[b] = np.argmax(q)
+        out[i] = np.argmax(q)
 
 
 @njit(cache=True, nogil=True)
@@ -244,6 +246,7 @@ class BatchOnlineDQN:
         self.target = self.net[:4] if self.shared_target else self._copy_online()
         self._tiles = np.zeros((batch, params.tilings), dtype=np.int64)
         self._greedy_out = np.zeros(batch, dtype=np.int64)
+        self._agents = np.arange(batch)
         self._step = 0
 
     def _code(self, obs: np.ndarray) -> np.ndarray:
@@ -268,11 +271,23 @@ class BatchOnlineDQN:
         return self.explore(step, total_steps, self._greedy)
 
     def _greedy(self) -> np.ndarray:
-        greedy_actions(
-            self.net, self.row_step, self._tiles, self.updates, self.params.learning_rate,
-            self._greedy_out,
-        )  # fmt: skip
-        return self._greedy_out
+        return self._argmax(self._agents, self._tiles, self._greedy_out)
+
+    def _argmax(self, agents: np.ndarray, tiles: np.ndarray, out: np.ndarray) -> np.ndarray:
+        lr = self.params.learning_rate
+        greedy_actions(self.net, self.row_step, agents, tiles, self.updates, lr, out)
+        return out
+
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        """Agent b's greedy actions (the learner's own kernel: no update runs while
+        they are taken, so its rows are read as they stand)."""
+
+        def act(obs: np.ndarray) -> np.ndarray:
+            n = obs.shape[0]
+            best = self._argmax(np.full(n, b), self._code(obs), np.empty(n, dtype=np.int64))
+            return self.explore.table[best]
+
+        return act
 
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray

@@ -10,7 +10,7 @@ env (tests/fast: equal on opponent-free tracks, where the envs are equal too).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -125,6 +125,15 @@ class BatchQLearning:
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._tiles[b] = self._code(obs[None])[0]
+
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        """Agent b's greedy actions, Q summed tiling by tiling as ``QLearningAgent.act``."""
+        weights = self.weights[b].copy()
+
+        def act(obs: np.ndarray) -> np.ndarray:
+            return self._table[np.argmax(weights[self._code(obs)].sum(axis=1), axis=1)]
+
+        return act
 
     def agent(self, b: int, env: gym.Env) -> QLearningAgent:
         """Agent b as the reference path's agent (to evaluate or save it)."""

@@ -19,7 +19,7 @@ is another sample of SAC, not a replay of SB3's; agents share no number.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, cast
 
 import gymnasium as gym
@@ -27,7 +27,7 @@ import numpy as np
 import torch
 
 from lkbench.agents.params import SACParams
-from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, scale, unscale
+from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, predicted, scale, unscale
 from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
 
@@ -136,6 +136,11 @@ class BatchSAC:
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = copied(obs)
+
+    def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
+        """tanh of the mean, SB3 SAC's deterministic action."""
+        actor = self.actor.agent_network(b)
+        return lambda obs: predicted(torch.tanh(actor(copied(obs))[:, :ACTION_DIM]))
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 SAC on ``env`` (saved as model.zip, loaded and evaluated

@@ -26,7 +26,8 @@ from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.fast.env import FastVecEnv
 from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
-from lkbench.fast.learners import batch_learner
+from lkbench.fast.evaluation import evaluate_batched
+from lkbench.fast.learners import BatchLearner, batch_learner
 from lkbench.fast.rotation import FastRotationVecEnv
 from lkbench.run import batch_state
 from lkbench.run.curve import CurvePoints, curve_steps, write_curve
@@ -127,6 +128,7 @@ def train_batch(
     # the evaluation's conditions, for the curves; its feature names and tiles make
     # each saved agent
     eval_env = make_env(dataclasses.asdict(evaluation_config(first)) | {"path": "fast"})
+    curve_envs = evaluation_envs(first) if state.curves else None
     metrics, episodes, convergences, curves = (
         state.metrics, state.episodes, state.convergences, state.curves
     )  # fmt: skip
@@ -148,8 +150,9 @@ def train_batch(
                 metrics[b] = new_metrics(1)[0]
                 point = curves[b].due(step) if curves else 0
                 if point:
-                    policy = learner.agent(b, eval_env)
-                    result = evaluate(eval_env, policy, episodes=first.curve_episodes)
+                    result = curve_evaluation(
+                        learner, b, curve_envs, eval_env, first.curve_episodes
+                    )
                     curves[b].add(point, step, result)
                 learner.restart(b, vec.reset_env(b))
             if on_step is not None:
@@ -170,6 +173,29 @@ def train_batch(
         summaries.append(summary)
     batch_state.remove(first.out)
     return summaries
+
+
+def evaluation_envs(first: TrainConfig) -> FastVecEnv | None:
+    """The learning curve's evaluation episodes as the envs of one batch (a track set:
+    None, its curve is evaluated episode by episode on its rotation)."""
+    if is_track_set(first.scenario):
+        return None
+    c = evaluation_config(first)
+    return FastVecEnv(
+        run_scenario(dataclasses.asdict(c)), c.curve_episodes, termination=c.termination,
+        reward=c.reward, features=c.features, max_steps=c.max_episode_steps,
+    )  # fmt: skip
+
+
+def curve_evaluation(
+    learner: BatchLearner, b: int, envs: FastVecEnv | None, eval_env: Any, episodes: int
+) -> dict[str, Any]:
+    """Agent b evaluated at a curve point: its policy on the batched evaluation
+    envs (:func:`lkbench.fast.evaluation.evaluate_batched`), or (a track set) the
+    exported agent on the rotation's env, as the final evaluation does it."""
+    if envs is None:
+        return evaluate(eval_env, learner.agent(b, eval_env), episodes=episodes)
+    return evaluate_batched(envs, learner.policy(b))
 
 
 def _fresh_state(

@@ -75,11 +75,19 @@ class LaneRecorder:
         self.rows: list[tuple[float, float, float, float, float, float, float]] = []
 
     def add(self, state: SCRState) -> None:
-        half = 0.5 * float(self.track.widths[self.track.index_at(state.distFromStart)])
-        self.rows.append(
-            (state.trackPos, half, state.speedX, state.speedY, state.yaw, state.angle,
-             state.distRaced)
+        self.add_values(
+            state.trackPos, state.distFromStart, state.speedX, state.speedY, state.yaw,
+            state.angle, state.distRaced,
         )  # fmt: skip
+
+    def add_values(
+        self, track_pos: float, s: float, speed_x: float, speed_y: float, yaw: float,
+        angle: float, raced: float,
+    ) -> None:  # fmt: skip
+        """One step's values (``s``: the distance from the start, where the half width
+        is read)."""
+        half = 0.5 * float(self.track.widths[self.track.index_at(s)])
+        self.rows.append((track_pos, half, speed_x, speed_y, yaw, angle, raced))
 
     def metrics(self, dt: float) -> dict[str, float | None]:
         if not self.rows:
@@ -173,30 +181,37 @@ def evaluate(
         if frames is not None:
             fps = env.metadata["render_fps"]
             write_video(frames, Path(str(video_dir)) / f"episode-{k}.mp4", fps)
-    learned = env.scenario.episode.learned_laps
-    rows = []
-    for rec in records:
-        s = dict(rec.summary)
-        km = max(s["distance_m"], 1e-9) / 1000.0
-        s["collisions_per_km"] = s["collisions"] / km if s["distance_m"] > 0 else math.nan
-        s["learned"] = s["laps"] >= learned
-        rows.append(s)
-    result = {
-        "scenario": env.scenario.name,
-        "termination": env.termination.name,
-        "features": env.features.name,
-        "episodes": episodes,
-        "seeds": [EVAL_SEED_BASE + k for k in range(episodes)],
-        "learned_laps": learned,
-        "per_episode": rows,
-        "mean": episode_means(rows),
-    }
+    result = evaluation_result(env, [rec.summary for rec in records])
     if out is not None:
         files = EvalDir(Path(out))
         files.path.mkdir(parents=True, exist_ok=True)
         write_json(files.result, result)
         files.write_trajectory(TRAJECTORY_FIELDS, records[0].trajectory, TRAJECTORY_DECIMALS)
     return result
+
+
+def evaluation_result(env: Any, summaries: list[dict]) -> dict:
+    """The evaluation's result from its episodes' summaries (episode k from evaluation
+    seed k) on ``env`` (anything with the env's ``scenario``, ``termination`` and
+    ``features``): each row with its collisions per km and whether it learned."""
+    learned = env.scenario.episode.learned_laps
+    rows = []
+    for summary in summaries:
+        s = dict(summary)
+        km = max(s["distance_m"], 1e-9) / 1000.0
+        s["collisions_per_km"] = s["collisions"] / km if s["distance_m"] > 0 else math.nan
+        s["learned"] = s["laps"] >= learned
+        rows.append(s)
+    return {
+        "scenario": env.scenario.name,
+        "termination": env.termination.name,
+        "features": env.features.name,
+        "episodes": len(rows),
+        "seeds": [EVAL_SEED_BASE + k for k in range(len(rows))],
+        "learned_laps": learned,
+        "per_episode": rows,
+        "mean": episode_means(rows),
+    }
 
 
 def _frame(env: LaneKeepingEnv | FastEnv) -> np.ndarray:
