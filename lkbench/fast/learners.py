@@ -37,7 +37,8 @@ class BatchLearner(Protocol):
     def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
         """Agent b's deterministic policy as it stands, observations (N x d) -> SCR
         actions (N x 3): the actions its exported agent (``agent``) takes, in the
-        learner's own code (the learning curve's evaluations)."""
+        learner's own code (the learning curve's evaluations, which use it before the
+        learner learns again)."""
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as the reference path's agent on ``env`` (evaluate, save)."""

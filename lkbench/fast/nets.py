@@ -57,24 +57,38 @@ class BatchMLP(torch.nn.Module):
             x = torch.tanh(x)
         return x
 
-    def agent_network(self, b: int) -> Callable[[torch.Tensor], torch.Tensor]:
-        """Agent b's network as it stands, on its own (N x in -> N x out, no gradient):
-        an evaluation's forward pass, one matrix product per layer as SB3's
-        ``nn.Linear`` computes it (the same float32 bits). Its layers are copies taken
-        once, which makes a step of one observation three times cheaper than slicing
-        the batch's tensors at every step."""
+    def agent_network(
+        self, b: int, outputs: slice | None = None
+    ) -> Callable[[torch.Tensor], torch.Tensor]:
+        """Agent b's network as it stands, on its own (N x in -> N x out, no gradient;
+        ``outputs``: only these of the last layer's, as SAC's mean head): an
+        evaluation's forward pass. Its layers are copies taken once, laid out as
+        ``nn.Linear`` holds them (out x in) and applied as it applies them, so that the
+        float32 bits are those of the SB3 model the agent exports, one observation
+        at a time (slicing the batch's tensors at every step would also cost three
+        times as much)."""
+        last = len(self.weights) - 1
         with torch.no_grad():
-            layers = [(w[b].clone(), bias[b].clone()) for w, bias in
-                      zip(self.weights, self.biases, strict=True)]  # fmt: skip
-        last, tanh = len(layers) - 1, self.out_activation == "tanh"
+            layers = [
+                (w[b].T[outputs].contiguous(), bias[b][outputs].clone())
+                if k == last and outputs is not None
+                else (w[b].T.contiguous(), bias[b].clone())
+                for k, (w, bias) in enumerate(zip(self.weights, self.biases, strict=True))
+            ]
+        tanh = self.out_activation == "tanh"
+
+        def one(x: torch.Tensor) -> torch.Tensor:
+            for k, (w, bias) in enumerate(layers):
+                x = torch.nn.functional.linear(x, w, bias)
+                if k < last:
+                    x = torch.relu(x)
+            return torch.tanh(x) if tanh else x
 
         def forward(x: torch.Tensor) -> torch.Tensor:
+            """Row by row, as the exported agent sees observations: a product of N
+            rows may round otherwise than N products of one row."""
             with torch.no_grad():
-                for k, (w, bias) in enumerate(layers):
-                    x = torch.addmm(bias, x, w)
-                    if k < last:
-                        x = torch.relu(x)
-                return torch.tanh(x) if tanh else x
+                return torch.cat([one(x[i : i + 1]) for i in range(x.shape[0])])
 
         return forward
 

@@ -139,8 +139,8 @@ class BatchSAC:
 
     def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
         """tanh of the mean, SB3 SAC's deterministic action."""
-        actor = self.actor.agent_network(b)
-        return lambda obs: predicted(torch.tanh(actor(copied(obs))[:, :ACTION_DIM]))
+        mean = self.actor.agent_network(b, outputs=slice(0, ACTION_DIM))
+        return lambda obs: predicted(torch.tanh(mean(copied(obs))))
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 SAC on ``env`` (saved as model.zip, loaded and evaluated
