@@ -26,10 +26,10 @@ from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json, write_json
 from lkbench.fast.env import FastVecEnv
 from lkbench.fast.episodes import accumulate, episode_summary, new_metrics
-from lkbench.fast.evaluation import evaluate_batched
 from lkbench.fast.learners import BatchLearner, batch_learner
 from lkbench.fast.rotation import FastRotationVecEnv
 from lkbench.run import batch_state
+from lkbench.run.batch_evaluation import evaluate_batched
 from lkbench.run.curve import CurvePoints, curve_steps, write_curve
 from lkbench.run.evaluation import evaluate
 from lkbench.run.provenance import run_info
@@ -191,7 +191,7 @@ def curve_evaluation(
     learner: BatchLearner, b: int, envs: FastVecEnv | None, eval_env: Any, episodes: int
 ) -> dict[str, Any]:
     """Agent b evaluated at a curve point: its policy on the batched evaluation
-    envs (:func:`lkbench.fast.evaluation.evaluate_batched`), or (a track set) the
+    envs (:func:`lkbench.run.batch_evaluation.evaluate_batched`), or (a track set) the
     exported agent on the rotation's env, as the final evaluation does it."""
     if envs is None:
         return evaluate(eval_env, learner.agent(b, eval_env), episodes=episodes)

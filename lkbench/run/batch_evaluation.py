@@ -4,13 +4,14 @@ its evaluation episodes side by side in compiled steps.
 The protocol is :func:`lkbench.run.evaluation.evaluate`'s (evaluation seed k for
 episode k, the envs' scheme and episode cap, deterministic actions), and so is the
 result; what differs is the cost. ``evaluate`` drives the agent a learner exports (an
-SB3 model, built for the purpose) on one :class:`lkbench.fast.env.FastEnv` a step
-and an episode at a time, through Python per step: about 1 ms a step, 40-45% of a
-batch of DQN without replay or DDAC on the paper's grid. Here the episodes are the
-envs of one :class:`FastVecEnv`, the actions are the learner's ``greedy`` (the
-exported agent's actions, in the learner's own arithmetic), and the metrics are the
-batch trainer's compiled sums (:mod:`lkbench.fast.episodes`). tests/fast/
-test_evaluation.py shows the results equal to ``evaluate``'s of the exported agent.
+SB3 model or a QLearningAgent, built for the purpose) on one
+:class:`lkbench.fast.env.FastEnv`, a step and an episode at a time, with an SCRState
+and Python's metrics per step. Here the episodes are the envs of one
+:class:`lkbench.fast.env.FastVecEnv`, the actions are the learner's ``policy(b)`` (the
+exported agent's actions to the bit, in the learner's own code) and the metrics are
+the batch trainer's compiled sums (:mod:`lkbench.fast.episodes`).
+tests/fast/test_batch_evaluation.py shows the results equal to ``evaluate``'s of the
+exported agent; ``benchmarks/curve_speed.py`` measures the two side by side.
 """
 
 from __future__ import annotations

@@ -14,8 +14,8 @@ import pytest
 
 from lkbench.agents.builtin import BUILTINS
 from lkbench.fast.env import FastEnv, FastVecEnv
-from lkbench.fast.evaluation import evaluate_batched
 from lkbench.fast.learners import BATCH_LEARNERS, batch_learner
+from lkbench.run.batch_evaluation import evaluate_batched
 from lkbench.run.evaluation import evaluate
 
 STEPS = 400
