@@ -44,16 +44,16 @@ def scale(action: np.ndarray) -> np.ndarray:
     return 2.0 * (action - LOW) / (HIGH - LOW) - 1.0
 
 
-def unscale(scaled: np.ndarray) -> np.ndarray:
-    """SB3's ``unscale_action``: [-1, 1] -> the action box."""
-    return LOW + 0.5 * (scaled + 1.0) * (HIGH - LOW)
+def unscale(scaled: np.ndarray, low: np.ndarray = LOW, high: np.ndarray = HIGH) -> np.ndarray:
+    """SB3's ``unscale_action``: [-1, 1] -> the action box (float64 bounds: the
+    learner's exploring actions)."""
+    return low + 0.5 * (scaled + 1.0) * (high - low)
 
 
 def predicted(scaled: torch.Tensor) -> np.ndarray:
     """A deterministic actor's output as SB3's ``predict`` returns it: unscaled in
     float32, with the float32 bounds of the action space."""
-    a = scaled.numpy()
-    return ACTION_LOW + (0.5 * (a + 1.0) * (ACTION_HIGH - ACTION_LOW))
+    return unscale(scaled.numpy(), ACTION_LOW, ACTION_HIGH)
 
 
 class BatchTD3:
@@ -80,6 +80,7 @@ class BatchTD3:
             copy.copy_from(critic)
         lr = params.learning_rate
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
+        self._actor_parameters = list(self.actor.parameters())
         critic_params = [p for c in self.critics for p in c.parameters()]
         self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
@@ -97,9 +98,8 @@ class BatchTD3:
 
     def _ou(self) -> np.ndarray:
         """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
-        theta = self.params.noise_theta
-        for b, rng in enumerate(self._rngs):
-            self._noise[b] += -theta * self._noise[b] + self._sigma * rng.normal(size=3)
+        draws = np.stack([rng.normal(size=3) for rng in self._rngs])
+        self._noise += -self.params.noise_theta * self._noise + self._sigma * draws
         return self._noise
 
     def act(self, step: int, total_steps: int) -> np.ndarray:
@@ -147,7 +147,8 @@ class BatchTD3:
             q = self.critics[0](torch.cat([obs, self.actor(obs)], dim=2)).squeeze(-1)
             actor_loss = -q.mean(1).sum()
             self.actor_opt.zero_grad()
-            actor_loss.backward()
+            # the actor's gradients only: SB3 fills the critics' too, and discards them
+            actor_loss.backward(inputs=self._actor_parameters)
             self.actor_opt.step()
             for copy, net in zip(self.critic_targets, self.critics, strict=True):
                 copy.copy_from(net, p.tau)

@@ -47,12 +47,14 @@ class BatchMLP(torch.nn.Module):
         self.out_activation = out_activation
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """x: B x N x in -> B x N x out."""
+        """x: B x N x in -> B x N x out. The ReLU works in place on the product it
+        follows (whose gradient needs its inputs, not its output): one tensor less to
+        allocate per layer."""
         last = len(self.weights) - 1
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             x = torch.baddbmm(b.unsqueeze(1), x, w)
             if k < last:
-                x = torch.relu(x)
+                x = x.relu_()
         if self.out_activation == "tanh":
             x = torch.tanh(x)
         return x
@@ -93,13 +95,16 @@ class BatchMLP(torch.nn.Module):
         return forward
 
     def copy_from(self, other: BatchMLP, tau: float = 1.0) -> None:
-        """Polyak update towards ``other`` (tau 1: a copy), every agent at once."""
+        """Polyak update towards ``other`` (tau 1: a copy), every agent and layer at
+        once (``_foreach``: one call for all tensors, the same arithmetic)."""
+        mine: list[torch.Tensor] = list(self.parameters())
+        theirs: list[torch.Tensor] = list(other.parameters())
         with torch.no_grad():
-            for mine, theirs in zip(self.parameters(), other.parameters(), strict=True):
-                if tau >= 1.0:
-                    mine.copy_(theirs)
-                else:
-                    mine.mul_(1.0 - tau).add_(theirs, alpha=tau)
+            if tau >= 1.0:
+                torch._foreach_copy_(mine, theirs)
+            else:
+                torch._foreach_mul_(mine, 1.0 - tau)
+                torch._foreach_add_(mine, theirs, alpha=tau)
 
 
 def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:

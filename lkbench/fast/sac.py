@@ -58,6 +58,7 @@ class BatchSAC:
         self.target_entropy = -float(ACTION_DIM)
         lr = params.learning_rate
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
+        self._actor_parameters = list(self.actor.parameters())
         critic_params = [q for c in self.critics for q in c.parameters()]
         self.critic_opt = torch.optim.Adam(critic_params, lr=lr)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr)
@@ -127,7 +128,8 @@ class BatchSAC:
         q_pi = torch.stack([c(pi_in).squeeze(-1) for c in self.critics]).min(0).values
         actor_loss = (alpha * log_prob - q_pi).mean(1).sum()
         self.actor_opt.zero_grad()
-        actor_loss.backward()
+        # the actor's gradients only: SB3 fills the critics' too, and discards them
+        actor_loss.backward(inputs=self._actor_parameters)
         self.actor_opt.step()
         for copy, net in zip(self.critic_targets, self.critics, strict=True):
             copy.copy_from(net, p.tau)

@@ -38,6 +38,7 @@ from lkbench.run.train import (
     Convergence,
     EpisodeRows,
     TrainConfig,
+    env_options,
     episode_row,
     evaluation_config,
     make_env,
@@ -74,9 +75,8 @@ def check_batch(configs: Sequence[TrainConfig]) -> None:
 
 def batch_env(first: TrainConfig, terminations: list[str]) -> FastVecEnv | FastRotationVecEnv:
     """The batch's envs: one scenario's, or (a track set) each env on its rotation."""
-    options: dict[str, Any] = {
-        "termination": terminations, "reward": first.reward, "features": first.features,
-        "max_steps": first.max_episode_steps, "grip_band": first.grip_band,
+    options = env_options(dataclasses.asdict(first)) | {
+        "termination": terminations, "grip_band": first.grip_band,
     }  # fmt: skip
     if is_track_set(first.scenario):
         return FastRotationVecEnv(
@@ -180,11 +180,8 @@ def evaluation_envs(first: TrainConfig) -> FastVecEnv | None:
     None, its curve is evaluated episode by episode on its rotation)."""
     if is_track_set(first.scenario):
         return None
-    c = evaluation_config(first)
-    return FastVecEnv(
-        run_scenario(dataclasses.asdict(c)), c.curve_episodes, termination=c.termination,
-        reward=c.reward, features=c.features, max_steps=c.max_episode_steps,
-    )  # fmt: skip
+    c = dataclasses.asdict(evaluation_config(first))
+    return FastVecEnv(run_scenario(c), c["curve_episodes"], **env_options(c))
 
 
 def curve_evaluation(

@@ -106,6 +106,17 @@ def evaluation_config(config: TrainConfig) -> TrainConfig:
     )
 
 
+def env_options(c: dict[str, Any]) -> dict[str, Any]:
+    """The task options of a run configuration as every env of either path takes them
+    (the reference env, FastEnv, a FastVecEnv of a batch or of its evaluations)."""
+    return {
+        "termination": c["termination"],
+        "features": c.get("features"),
+        "reward": c["reward"],
+        "max_steps": c.get("max_episode_steps"),
+    }
+
+
 def make_env(
     cfg: dict[str, Any] | TrainConfig, scenario: str | None = None, render_mode: str | None = None
 ) -> LaneKeepingEnv:
@@ -113,12 +124,7 @@ def make_env(
     a track set (``gen-medium[1000:1100]``) is a :class:`TrackRotation` of its tracks."""
     c = dataclasses.asdict(cfg) if isinstance(cfg, TrainConfig) else cfg
     target = scenario or c["scenario"]
-    options: dict[str, Any] = {
-        "termination": c["termination"],
-        "features": c.get("features"),
-        "reward": c["reward"],
-        "max_steps": c.get("max_episode_steps"),
-    }
+    options = env_options(c)
     bands: dict[str, Any] = {"grip_band": c.get("grip_band"), "noise_band": c.get("noise_band")}
     make: Any = LaneKeepingEnv
     if c.get("path") == "fast":  # a run the fast path trained is driven on it

@@ -57,21 +57,34 @@ def magic_formula(s: float, b: float, c: float, e: float) -> float:
 
 
 @njit(cache=True, nogil=True)
+def load_terms(static: float, low: float, high: float) -> tuple[float, float, float]:
+    """What :func:`load_factor` needs of an axle besides its load: ``k``, opLoad and the
+    curve at the static load (opLoad 0: no load sensitivity). Constant over an
+    integration, so :func:`integrate` computes them once, not at every substep."""
+    if static <= 0.0:
+        return 0.0, 0.0, 1.0
+    k = math.log((1.0 - low) / (high - low))
+    op_load = 1.2 * static
+    return k, op_load, low + (high - low) * math.exp(k * static / op_load)
+
+
+@njit(cache=True, nogil=True)
+def factor_of(fz: float, low: float, high: float, terms: tuple[float, float, float]) -> float:
+    """:func:`load_factor` of a load ``fz`` from the axle's :func:`load_terms`."""
+    k, op_load, at_static = terms
+    if op_load == 0.0:
+        return 1.0
+    return (low + (high - low) * math.exp(k * fz / op_load)) / at_static
+
+
+@njit(cache=True, nogil=True)
 def load_factor(fz: float, static: float, low: float, high: float) -> float:
     """TORCS's load sensitivity of mu, ``low + (high - low) exp(k Fz / opLoad)`` with
     ``k = log((1 - low) / (high - low))`` and opLoad 1.2 x the static load, divided by
     its value at the static load: a tyre loaded beyond its share grips relatively
     less, so the axle that braking loads (the front) loses a little of its advantage
     and the one it unloads keeps more of its grip."""
-    if static <= 0.0:
-        return 1.0
-    k = math.log((1.0 - low) / (high - low))
-    op_load = 1.2 * static
-
-    def curve(load: float) -> float:
-        return low + (high - low) * math.exp(k * load / op_load)
-
-    return curve(fz) / curve(static)
+    return factor_of(fz, low, high, load_terms(static, low, high))
 
 
 @njit(cache=True, nogil=True)
@@ -155,6 +168,8 @@ def integrate(
     tan_d = math.tan(delta)
     mu = grip
     static_f, static_r = m * G * lr / wheelbase, m * G * lf / wheelbase
+    low, high = p[P_LOAD_MIN], p[P_LOAD_MAX]
+    terms_f, terms_r = load_terms(static_f, low, high), load_terms(static_r, low, high)
     x, y, yaw, vx, vy, r, wf, wr, ax = (
         state[0], state[1], state[2], state[3], state[4], state[5], state[6], state[7],
         state[8],
@@ -185,8 +200,8 @@ def integrate(
         lat_f = -vx * sd + vyf * cd
         ur = vx
         lat_r = vy - lr * r
-        mu_f = mu * load_factor(fz_f, static_f, p[P_LOAD_MIN], p[P_LOAD_MAX])
-        mu_r = mu * load_factor(fz_r, static_r, p[P_LOAD_MIN], p[P_LOAD_MAX])
+        mu_f = mu * factor_of(fz_f, low, high, terms_f)
+        mu_r = mu * factor_of(fz_r, low, high, terms_r)
         wf, fxf_w, fyf_w = _spin(wf, drive_front, brake_front, uf, lat_f, fz_f, mu_f, h, p)
         wr, fxr, fyr = _spin(wr, drive_rear, brake_rear, ur, lat_r, fz_r, mu_r, h, p)
         fxf = fxf_w * cd - fyf_w * sd

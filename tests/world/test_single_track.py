@@ -27,6 +27,10 @@ def test_load_sensitivity_is_one_at_the_static_load_and_falls_with_load():
     assert st.load_factor(4000.0, 3000.0, 0.8, 1.6) < 1.0 < st.load_factor(2000.0, 3000.0, 0.8, 1.6)
 
 
+def test_an_axle_without_static_load_has_no_load_sensitivity():
+    assert st.load_factor(2500.0, 0.0, 0.8, 1.6) == 1.0
+
+
 @pytest.mark.parametrize(("grip", "radius"), [(1.0, 50.0), (1.0, 30.0), (0.7, 50.0)])
 def test_skidpad_lateral_limit_is_within_five_percent_of_mu_g(grip, radius):
     result = mv.skidpad(VehicleParams(grip=grip), radius=radius)
