@@ -44,13 +44,15 @@ def seconds_per_call(call: Callable[[], None], calls: int) -> float:
     return (time.perf_counter() - start) / calls
 
 
-def profiled_flops(call: Callable[[], None]) -> float:
-    """The floating-point operations torch's profiler counts in one call."""
+def profiled_flops(call: Callable[[], None], calls: int = 2) -> float:
+    """The floating-point operations torch's profiler counts per call, over ``calls``
+    calls (two: TD3 updates its actor every second update)."""
     from torch.profiler import ProfilerActivity, profile
 
     with profile(activities=[ProfilerActivity.CPU], with_flops=True) as prof:
-        call()
-    return float(sum(e.flops for e in prof.key_averages() if e.flops))
+        for _ in range(calls):
+            call()
+    return float(sum(e.flops for e in prof.key_averages() if e.flops)) / calls
 
 
 def product_rate(batch: int, rows: int, width: int, calls: int) -> float:
