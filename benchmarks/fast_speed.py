@@ -5,12 +5,16 @@
    envs reset (one numba thread unless --threads).
 2. Training steps per second per seed: ``train()`` (the reference path: the numpy
    Q-learner, SB3's agents) against ``train_batch()`` of --batch seeds on the fast
-   path, the same algorithm, scenario and budget.
+   path, the same algorithm, scenario and budgets: whole runs of 2 x --steps, and the
+   marginal rate between budgets of --steps and 2 x --steps, in which a run's fixed
+   costs (saving its model, a 3.7 MB Q-table for one; its provenance) cancel: the
+   rate at which a benchmark budget, 25-130 times longer, trains.
 
 Compilation and imports are paid before the clocks start. Ratios are what to read:
 both paths run under the same load.
 
     python benchmarks/fast_speed.py [--scenario racetrack] [--steps 3000] [--batch 20]
+        [--algos qlearn dqn dqn-noreplay ddac td3 sac]
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import os
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -59,21 +64,34 @@ def env_rates(scenario: str, seconds: float) -> list[tuple[str, float]]:
 
 def training_rates(
     algo: str, scenario: str, steps: int, batch: int, work: Path
-) -> tuple[float, float]:
-    """(reference steps/s of one seed, fast steps/s per seed of a batch)."""
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Steps/s of one seed on the reference path and per seed of a batch on the fast
+    path: (whole runs of 2 x ``steps``, the marginal rate between budgets ``steps`` and
+    2 x ``steps``). A run's fixed costs (saving its model, its provenance) count in
+    the first and cancel in the second, the rate at which a longer budget trains."""
     from lkbench.run.batch import train_batch
     from lkbench.run.train import TrainConfig, train
 
-    def config(seed: int, name: str) -> TrainConfig:
-        return TrainConfig(algo, scenario, work / name, seed=seed, steps=steps)
+    def config(seed: int, name: str, budget: int) -> TrainConfig:
+        return TrainConfig(algo, scenario, work / name, seed=seed, steps=budget)
 
-    train_batch([config(0, "warm-fast")])  # compile and import before the clocks
-    start = time.perf_counter()
-    train(config(0, "reference"))
-    reference = steps / (time.perf_counter() - start)
-    start = time.perf_counter()
-    train_batch([config(s, f"fast-{s}") for s in range(batch)])
-    fast = steps * batch / (time.perf_counter() - start)
+    def seconds(run: Callable[[], object]) -> float:
+        start = time.perf_counter()
+        run()
+        return time.perf_counter() - start
+
+    def rates(run: Callable[[int, str], object], seeds: int) -> tuple[float, float]:
+        short, long = seconds(lambda: run(steps, "short")), seconds(lambda: run(2 * steps, "long"))
+        return 2 * steps * seeds / long, steps * seeds / (long - short)
+
+    train_batch([config(0, "warm-fast", steps)])  # compile and import before the clocks
+    reference = rates(lambda budget, name: train(config(0, f"ref-{name}", budget)), 1)
+    fast = rates(
+        lambda budget, name: train_batch(
+            [config(s, f"fast-{name}-{s}", budget) for s in range(batch)]
+        ),
+        batch,
+    )
     return reference, fast
 
 
@@ -84,7 +102,9 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=20, help="seeds in a fast-path batch")
     parser.add_argument("--seconds", type=float, default=3.0, help="per env measurement")
     parser.add_argument("--threads", type=int, default=1, help="numba threads")
-    parser.add_argument("--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac"])
+    parser.add_argument(
+        "--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac", "td3", "sac"]
+    )
     args = parser.parse_args()
     os.environ.setdefault("NUMBA_NUM_THREADS", str(args.threads))
     one_torch_thread()
@@ -96,12 +116,19 @@ def main() -> None:
     base = rows[0][1]
     for name, rate in rows:
         print(f"  {name:<16} {rate:>12,.0f}   x{rate / base:,.1f}")
-    print(f"training steps per second per seed, {args.steps:,} steps, fast batch of {args.batch}:")
+    print(
+        f"training steps per second per seed, fast batch of {args.batch}: whole runs of"
+        f" {2 * args.steps:,} steps | marginal, {args.steps:,} -> {2 * args.steps:,} steps:"
+    )
     work = Path(tempfile.mkdtemp(prefix="lkbench-speed-"))
     try:
         for algo in args.algos:
             ref, fast = training_rates(algo, args.scenario, args.steps, args.batch, work)
-            print(f"  {algo:<13} reference {ref:>8,.0f}   fast {fast:>9,.0f}   x{fast / ref:,.1f}")
+            print(
+                f"  {algo:<13} reference {ref[0]:>7,.0f}  fast {fast[0]:>8,.0f}"
+                f"  x{fast[0] / ref[0]:<5,.1f} | reference {ref[1]:>7,.0f}  fast"
+                f" {fast[1]:>8,.0f}  x{fast[1] / ref[1]:,.1f}"
+            )
             shutil.rmtree(work)
             work.mkdir()
     finally:
