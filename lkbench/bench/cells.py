@@ -158,13 +158,14 @@ class Cell:
         return f"{algo} {self.scenario_name} {self.termination} {self.reward} seed {self.seed}"
 
     def estimate_seconds(self) -> float:
-        episodes = self.eval_episodes + self.curve_points * self.curve_episodes
+        episodes = self.eval_episodes
         if self.test_tracks:  # the held-out set (each band) and as many training tracks
             sets = 3 if self.test_grip_band else 2
             episodes += sets * len(track_set(self.test_tracks)) * self.test_episodes
         return estimate_cell_seconds(
-            self.algo, self.steps, episodes, self.max_episode_steps, self.path
-        )
+            self.algo, self.steps, episodes, self.max_episode_steps, self.path,
+            curve_episodes=self.curve_points * self.curve_episodes,
+        )  # fmt: skip
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self) | {"cell_id": self.cell_id}

@@ -36,14 +36,19 @@ STEPS_PER_SECOND = {
     "sac": 170.0,
 }
 #: Training throughput per seed of the fast path over the reference path's, idle
-#: machine (benchmarks/fast_speed.py --steps 6000 --batch 20, docs/fast-path.md; qlearn and
-#: dqn-noreplay measured 2026-12-18, the others earlier sessions on this kind of machine).
+#: machine: the marginal rate between budgets of 3,000 and 6,000 steps, where a run's
+#: fixed costs cancel (benchmarks/fast_speed.py --steps 3000 --batch 20, 2026-12-18,
+#: docs/fast-path.md "Speed").
 FAST_SPEEDUP = {
-    "qlearn": 11.4, "dqn": 12.0, "dqn-noreplay": 41.3, "ddac": 8.5, "td3": 9.8, "sac": 9.2,
+    "qlearn": 14.1, "dqn": 11.1, "dqn-noreplay": 36.1, "ddac": 10.4, "td3": 9.2, "sac": 12.0,
 }  # fmt: skip
 #: Evaluation steps per second (deterministic actions, no learning) and the fixed
 #: cost of a cell's process (interpreter, torch import, env build).
 EVAL_STEPS_PER_SECOND = 1500.0
+#: The fast path's learning-curve evaluations, batched and compiled
+#: (lkbench/run/batch_evaluation.py): the paper grid's batches of 31689790 spent
+#: about 12,000 curve steps per second beyond training and final evaluation.
+FAST_CURVE_STEPS_PER_SECOND = 12000.0
 CELL_STARTUP_S = 4.0
 
 
@@ -403,12 +408,20 @@ def _hyperparameter_problem(algo: str, overrides: dict[str, Any]) -> str | None:
 
 
 def estimate_cell_seconds(
-    algo: str, steps: int, eval_episodes: int, episode_steps: int, path: str = "reference"
+    algo: str,
+    steps: int,
+    eval_episodes: int,
+    episode_steps: int,
+    path: str = "reference",
+    curve_episodes: int = 0,
 ) -> float:
     """A rough wall time of one cell on this kind of machine (for ETAs and --dry-run);
-    on the fast path, a cell's share of its batch's time."""
+    on the fast path, a cell's share of its batch's time. ``curve_episodes``: the
+    learning curve's evaluation episodes, which the fast path runs in batch."""
     train = steps / STEPS_PER_SECOND.get(algo, 250.0)
     evaluation = eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
     if path == "fast":
-        return (CELL_STARTUP_S + train) / FAST_SPEEDUP.get(algo, 1.0) + evaluation
+        curve = curve_episodes * episode_steps / FAST_CURVE_STEPS_PER_SECOND
+        return (CELL_STARTUP_S + train) / FAST_SPEEDUP.get(algo, 1.0) + evaluation + curve
+    evaluation += curve_episodes * episode_steps / EVAL_STEPS_PER_SECOND
     return CELL_STARTUP_S + train + evaluation
