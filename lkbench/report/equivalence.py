@@ -125,15 +125,19 @@ def equivalence_pairs(results: Path) -> list[tuple[str, str]]:
     ]
 
 
-def equivalence_gaps(results: Path) -> list[Comparison]:
-    """The measures whose fast-path interval misses the reference path's, over every
-    pair: what a fast-path suite's page must not pass off as the reference's."""
+def equivalence_comparisons(results: Path) -> list[Comparison]:
+    """Every comparison of every pair of tuning suites in a results directory."""
     return [
         c
         for fast, reference in equivalence_pairs(results)
         for c in compare(*load_pair(results, fast, reference))
-        if not c.overlap
     ]
+
+
+def equivalence_gaps(comparisons: list[Comparison]) -> list[Comparison]:
+    """The measures whose fast-path interval misses the reference path's: what a
+    fast-path suite's page must not pass off as the reference's."""
+    return [c for c in comparisons if not c.overlap]
 
 
 def suite_gaps(suite: SuiteResults, gaps: list[Comparison]) -> list[Comparison]:
@@ -143,6 +147,16 @@ def suite_gaps(suite: SuiteResults, gaps: list[Comparison]) -> list[Comparison]:
         return []
     present = {(run.scenario, run.contestant) for run in suite.runs}
     return [g for g in gaps if (g.scenario, g.algo) in present]
+
+
+def suite_uncompared(suite: SuiteResults, comparisons: list[Comparison]) -> list[tuple[str, str]]:
+    """A fast-path suite's (scenario, algorithm) pairs that no pair of tuning suites
+    compares yet: numbers the rule has not covered. None for a suite of the reference
+    path, or for a comparison's own fast-path half."""
+    if suite.suite.get("path") != "fast" or suite.name.startswith(FAST_PREFIX):
+        return []
+    compared = {(c.scenario, c.algo) for c in comparisons}
+    return sorted({(run.scenario, run.contestant) for run in suite.runs} - compared)
 
 
 #: What a suite page says above its list of failed equivalences.
@@ -171,6 +185,23 @@ def gaps_markdown(gaps: list[Comparison]) -> list[str]:
         return []
     heading = "## Not shown equivalent to the reference path"
     return [heading, "", GAPS_NOTE, "", *[f"- {gap_text(g)}" for g in gaps], ""]
+
+
+#: What a suite page says above its list of pairs without a comparison.
+UNCOMPARED_NOTE = (
+    "This suite ran on the fast path, and no pair of tuning suites "
+    "(leaderboards/equivalence.md) compares these algorithms on these tracks with the "
+    "reference path yet: their numbers here are the fast path's, not yet shown to be "
+    "the reference path's (docs/fast-path.md, the tuning-seed comparison)."
+)
+
+
+def uncompared_markdown(pairs: list[tuple[str, str]]) -> list[str]:
+    """A suite page's section of its pairs without a comparison (nothing when none)."""
+    if not pairs:
+        return []
+    items = [f"- {algo} on {scenario}" for scenario, algo in pairs]
+    return ["## Not compared with the reference path", "", UNCOMPARED_NOTE, "", *items, ""]
 
 
 def equivalence_page(results: Path) -> str | None:

@@ -25,10 +25,13 @@ from lkbench.report.claims import (
 )
 from lkbench.report.equivalence import (
     Comparison,
+    equivalence_comparisons,
     equivalence_gaps,
     equivalence_page,
     gaps_markdown,
     suite_gaps,
+    suite_uncompared,
+    uncompared_markdown,
 )
 from lkbench.report.figures import (
     convergence_figure,
@@ -101,9 +104,11 @@ def markdown(
     figures,
     held_out: list[dict[str, Any]] | None = None,
     gaps: list[Comparison] | None = None,
+    uncompared: list[tuple[str, str]] | None = None,
 ) -> str:
     """A suite's leaderboard page; ``held_out``: its generalization rows, if any;
-    ``gaps``: the fast path's failed equivalences that concern it."""
+    ``gaps``: the fast path's failed equivalences that concern it; ``uncompared``: its
+    (scenario, algorithm) pairs the fast path has no comparison for."""
     spec = suite.suite
     lines = [
         f"# lkbench leaderboard: {suite.name}",
@@ -131,6 +136,7 @@ def markdown(
         "Columns of the CSV: see `lkbench/report/leaderboard.py`.",
         "",
         *gaps_markdown(gaps or []),
+        *uncompared_markdown(uncompared or []),
         *lane_keeping_section(rows),
         *generalization_section(held_out or []),
         *(
@@ -261,7 +267,8 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
     """Write every suite's files and the page; return what was written."""
     out.mkdir(parents=True, exist_ok=True)
     written, sections = [], []
-    gaps = equivalence_gaps(results)
+    comparisons = equivalence_comparisons(results)
+    gaps = equivalence_gaps(comparisons)
     for directory in suite_directories(results):
         suite = load_suite_results(directory)
         if not suite.runs:
@@ -272,7 +279,8 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         figures = suite_figures(suite, rows, out, held_out)
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
         mine = suite_gaps(suite, gaps)
-        page_text = markdown(suite, rows, claims, figures, held_out, mine)
+        uncompared = suite_uncompared(suite, comparisons)
+        page_text = markdown(suite, rows, claims, figures, held_out, mine, uncompared)
         write_atomic(out / f"{suite.name}.md", page_text.encode())
         written += [out / f"{suite.name}.csv", out / f"{suite.name}.md", *figures]
         sections.append(
@@ -286,6 +294,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "figures": figures,
                 "generalization": held_out,
                 "gaps": mine,
+                "uncompared": uncompared,
                 "kind": "tuning"
                 if is_tuning(suite.name)
                 else "reported"

@@ -16,7 +16,7 @@ import html
 from pathlib import Path
 from typing import Any
 
-from lkbench.report.equivalence import GAPS_NOTE, gap_text
+from lkbench.report.equivalence import GAPS_NOTE, UNCOMPARED_NOTE, gap_text
 from lkbench.report.generalization import interval_text, shown_columns
 from lkbench.report.leaderboard import LANE_TABLE, lane_rows
 
@@ -192,6 +192,12 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
     if s.get("gaps"):
         parts.append(f'<p class="note">{html.escape(GAPS_NOTE)}</p><ul class="note">')
         parts.extend(f"<li>{html.escape(gap_text(g))}</li>" for g in s["gaps"])
+        parts.append("</ul>")
+    if s.get("uncompared"):
+        parts.append(f'<p class="note">{html.escape(UNCOMPARED_NOTE)}</p><ul class="note">')
+        parts.extend(
+            f"<li>{html.escape(f'{algo} on {scenario}')}</li>" for scenario, algo in s["uncompared"]
+        )
         parts.append("</ul>")
     if s["claims"]:
         parts.append("<h3>The paper's claims</h3>")

@@ -156,3 +156,28 @@ def test_a_fast_path_page_lists_the_measures_whose_equivalence_failed():
                "figures": [], "provenance": {}, "gaps": [gap], "kind": "reported",
                "complete": True, "cells": 5}  # fmt: skip
     assert "<li>dqn on oval, episodes to converge: fast path 30.0" in page([section])
+
+
+def test_a_fast_path_page_lists_the_pairs_no_comparison_covers():
+    """A fast-path suite's (scenario, algorithm) pairs that no tuning pair compares are
+    listed; a compared pair, a reference suite, or a comparison's own fast half lists
+    nothing."""
+    from lkbench.report.equivalence import Comparison, suite_uncompared, uncompared_markdown
+    from lkbench.report.leaderboard import SuiteResults
+    from lkbench.report.webpage import page
+
+    compared = Comparison("oval none penalised", "dqn", "episodes to converge",
+                          (30.0, 16.0, 47.0), (31.0, 15.0, 50.0), 0.5)  # fmt: skip
+    runs = [_run(a, t, s) for a in ("dqn", "ddac") for t in SCHEMES[:2] for s in range(5)]
+    fast = SuiteResults("paper", {"path": "fast"}, runs, 20)
+    assert suite_uncompared(fast, [compared]) == [("oval", "ddac")]
+    assert suite_uncompared(fast, []) == [("oval", "ddac"), ("oval", "dqn")]
+    assert suite_uncompared(SuiteResults("paper", {"path": "reference"}, runs, 20), []) == []
+    assert suite_uncompared(SuiteResults("tune-path-fast-x", {"path": "fast"}, runs, 20), []) == []
+    text = "\n".join(uncompared_markdown([("oval", "ddac")]))
+    assert "## Not compared with the reference path" in text and "- ddac on oval" in text
+    assert uncompared_markdown([]) == []
+    section = {"name": "paper", "description": "", "coverage": "", "rows": [], "claims": [],
+               "figures": [], "provenance": {}, "gaps": [], "uncompared": [("oval", "ddac")],
+               "kind": "reported", "complete": True, "cells": 20}  # fmt: skip
+    assert "<li>ddac on oval</li>" in page([section])
