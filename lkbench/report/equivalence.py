@@ -149,6 +149,71 @@ def suite_gaps(suite: SuiteResults, gaps: list[Comparison]) -> list[Comparison]:
     return [g for g in gaps if (g.scenario, g.algo) in present]
 
 
+@dataclass(frozen=True)
+class Disagreement:
+    """A claim whose verdict on tuning seeds differs between a pair's two paths."""
+
+    fast: str
+    reference: str
+    claim: str
+    fast_verdict: str
+    reference_verdict: str
+    scenarios: frozenset[str]
+    """The tracks the pair ran on."""
+
+
+def verdict_disagreements(results: Path) -> list[Disagreement]:
+    """Every claim whose verdicts part on some pair of tuning suites."""
+    out = []
+    for fast, reference in equivalence_pairs(results):
+        first, second = load_pair(results, fast, reference)
+        theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
+        scenarios = frozenset(run.scenario for run in first.runs)
+        out += [
+            Disagreement(fast, reference, c.claim, c.verdict, theirs[c.claim], scenarios)
+            for c in evaluate_claims(first.runs)
+            if c.claim in theirs and theirs[c.claim] != c.verdict
+        ]
+    return out
+
+
+def suite_disagreements(
+    suite: SuiteResults, claims: list[str], disagreements: list[Disagreement]
+) -> list[Disagreement]:
+    """The disagreements that concern a fast-path suite: of its claims (by name), on
+    pairs that ran on its tracks; none for a suite of the reference path, or for a
+    comparison's own fast-path half."""
+    if suite.suite.get("path") != "fast" or suite.name.startswith(FAST_PREFIX):
+        return []
+    tracks = {run.scenario for run in suite.runs}
+    return [d for d in disagreements if d.claim in claims and d.scenarios & tracks]
+
+
+def disagreements_markdown(disagreements: list[Disagreement]) -> list[str]:
+    """A suite page's section of its claims whose verdicts part (nothing when none)."""
+    if not disagreements:
+        return []
+    items = [f"- {disagreement_text(d)}" for d in disagreements]
+    return ["## Verdicts not shown equivalent", "", DISAGREEMENTS_NOTE, "", *items, ""]
+
+
+def disagreement_text(d: Disagreement) -> str:
+    """One claim whose verdicts part, in a line."""
+    return (
+        f"{d.claim}: {d.fast_verdict} on the fast path, {d.reference_verdict} on the "
+        f"reference path ({d.fast} against {d.reference}, {', '.join(sorted(d.scenarios))})"
+    )
+
+
+#: What a suite page says above its list of claims whose verdicts part.
+DISAGREEMENTS_NOTE = (
+    "This suite ran on the fast path. On tuning seeds these claims' verdicts differ "
+    "between the two paths (leaderboards/equivalence.md), so this page's verdicts of "
+    "them are the fast path's, not shown to be the reference path's; docs/fast-path.md "
+    "says what is known of why."
+)
+
+
 def suite_uncompared(suite: SuiteResults, comparisons: list[Comparison]) -> list[tuple[str, str]]:
     """A fast-path suite's (scenario, algorithm) pairs that no pair of tuning suites
     compares yet: numbers the rule has not covered. None for a suite of the reference

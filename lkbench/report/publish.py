@@ -25,13 +25,17 @@ from lkbench.report.claims import (
 )
 from lkbench.report.equivalence import (
     Comparison,
+    Disagreement,
+    disagreements_markdown,
     equivalence_comparisons,
     equivalence_gaps,
     equivalence_page,
     gaps_markdown,
+    suite_disagreements,
     suite_gaps,
     suite_uncompared,
     uncompared_markdown,
+    verdict_disagreements,
 )
 from lkbench.report.figures import (
     convergence_figure,
@@ -105,10 +109,12 @@ def markdown(
     held_out: list[dict[str, Any]] | None = None,
     gaps: list[Comparison] | None = None,
     uncompared: list[tuple[str, str]] | None = None,
+    disagreements: list[Disagreement] | None = None,
 ) -> str:
     """A suite's leaderboard page; ``held_out``: its generalization rows, if any;
     ``gaps``: the fast path's failed equivalences that concern it; ``uncompared``: its
-    (scenario, algorithm) pairs the fast path has no comparison for."""
+    (scenario, algorithm) pairs the fast path has no comparison for; ``disagreements``:
+    its claims whose verdicts part between the paths on tuning seeds."""
     spec = suite.suite
     lines = [
         f"# lkbench leaderboard: {suite.name}",
@@ -137,6 +143,7 @@ def markdown(
         "",
         *gaps_markdown(gaps or []),
         *uncompared_markdown(uncompared or []),
+        *disagreements_markdown(disagreements or []),
         *lane_keeping_section(rows),
         *generalization_section(held_out or []),
         *(
@@ -269,6 +276,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
     written, sections = [], []
     comparisons = equivalence_comparisons(results)
     gaps = equivalence_gaps(comparisons)
+    parted = verdict_disagreements(results)
     for directory in suite_directories(results):
         suite = load_suite_results(directory)
         if not suite.runs:
@@ -280,7 +288,10 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
         write_atomic(out / f"{suite.name}.csv", to_csv(rows).encode())
         mine = suite_gaps(suite, gaps)
         uncompared = suite_uncompared(suite, comparisons)
-        page_text = markdown(suite, rows, claims, figures, held_out, mine, uncompared)
+        disagreements = suite_disagreements(suite, [c.claim for c in claims], parted)
+        page_text = markdown(
+            suite, rows, claims, figures, held_out, mine, uncompared, disagreements
+        )
         write_atomic(out / f"{suite.name}.md", page_text.encode())
         written += [out / f"{suite.name}.csv", out / f"{suite.name}.md", *figures]
         sections.append(
@@ -295,6 +306,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "generalization": held_out,
                 "gaps": mine,
                 "uncompared": uncompared,
+                "disagreements": disagreements,
                 "kind": "tuning"
                 if is_tuning(suite.name)
                 else "reported"

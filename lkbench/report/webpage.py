@@ -16,7 +16,13 @@ import html
 from pathlib import Path
 from typing import Any
 
-from lkbench.report.equivalence import GAPS_NOTE, UNCOMPARED_NOTE, gap_text
+from lkbench.report.equivalence import (
+    DISAGREEMENTS_NOTE,
+    GAPS_NOTE,
+    UNCOMPARED_NOTE,
+    disagreement_text,
+    gap_text,
+)
 from lkbench.report.generalization import interval_text, shown_columns
 from lkbench.report.leaderboard import LANE_TABLE, lane_rows
 
@@ -198,6 +204,10 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
         parts.extend(
             f"<li>{html.escape(f'{algo} on {scenario}')}</li>" for scenario, algo in s["uncompared"]
         )
+        parts.append("</ul>")
+    if s.get("disagreements"):
+        parts.append(f'<p class="note">{html.escape(DISAGREEMENTS_NOTE)}</p><ul class="note">')
+        parts.extend(f"<li>{html.escape(disagreement_text(d))}</li>" for d in s["disagreements"])
         parts.append("</ul>")
     if s["claims"]:
         parts.append("<h3>The paper's claims</h3>")

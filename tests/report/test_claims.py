@@ -181,3 +181,32 @@ def test_a_fast_path_page_lists_the_pairs_no_comparison_covers():
                "figures": [], "provenance": {}, "gaps": [], "uncompared": [("oval", "ddac")],
                "kind": "reported", "complete": True, "cells": 20}  # fmt: skip
     assert "<li>ddac on oval</li>" in page([section])
+
+
+def test_a_fast_path_page_lists_its_claims_whose_verdicts_part_between_the_paths():
+    """Only the suite's own claims, only pairs on its tracks, only fast-path suites."""
+    from lkbench.report.equivalence import (
+        Disagreement,
+        disagreements_markdown,
+        suite_disagreements,
+    )
+    from lkbench.report.leaderboard import SuiteResults
+    from lkbench.report.webpage import page
+
+    parted = Disagreement("tune-path-fast-x", "tune-path-reference-x", "d (dqn)",
+                          CONTRADICTED, INCONCLUSIVE, frozenset({"oval"}))  # fmt: skip
+    elsewhere = dataclasses.replace(parted, scenarios=frozenset({"ring"}))
+    other_claim = dataclasses.replace(parted, claim="d (ddac)")
+    runs = [_run("dqn", "none", s) for s in range(5)]
+    fast = SuiteResults("paper", {"path": "fast"}, runs, 5)
+    assert suite_disagreements(fast, ["d (dqn)"], [parted, elsewhere, other_claim]) == [parted]
+    reference = SuiteResults("paper", {"path": "reference"}, runs, 5)
+    assert suite_disagreements(reference, ["d (dqn)"], [parted]) == []
+    text = "\n".join(disagreements_markdown([parted]))
+    assert "## Verdicts not shown equivalent" in text
+    assert "- d (dqn): contradicted on the fast path, inconclusive on the reference path" in text
+    assert disagreements_markdown([]) == []
+    section = {"name": "paper", "description": "", "coverage": "", "rows": [], "claims": [],
+               "figures": [], "provenance": {}, "gaps": [], "disagreements": [parted],
+               "kind": "reported", "complete": True, "cells": 5}  # fmt: skip
+    assert "<li>d (dqn): contradicted on the fast path" in page([section])
