@@ -177,13 +177,19 @@ def verdict_disagreements(results: Path) -> list[Disagreement]:
     return out
 
 
+def reported_on_fast_path(suite: SuiteResults) -> bool:
+    """A suite whose numbers the fast path made and that is not a comparison's own
+    fast-path half: what the equivalence rule's lists concern."""
+    return suite.suite.get("path") == "fast" and not suite.name.startswith(FAST_PREFIX)
+
+
 def suite_disagreements(
     suite: SuiteResults, claims: list[str], disagreements: list[Disagreement]
 ) -> list[Disagreement]:
     """The disagreements that concern a fast-path suite: of its claims (by name), on
     pairs that ran on its tracks; none for a suite of the reference path, or for a
     comparison's own fast-path half."""
-    if suite.suite.get("path") != "fast" or suite.name.startswith(FAST_PREFIX):
+    if not reported_on_fast_path(suite):
         return []
     tracks = {run.scenario for run in suite.runs}
     return [d for d in disagreements if d.claim in claims and d.scenarios & tracks]
@@ -218,7 +224,7 @@ def suite_uncompared(suite: SuiteResults, comparisons: list[Comparison]) -> list
     """A fast-path suite's (scenario, algorithm) pairs that no pair of tuning suites
     compares yet: numbers the rule has not covered. None for a suite of the reference
     path, or for a comparison's own fast-path half."""
-    if suite.suite.get("path") != "fast" or suite.name.startswith(FAST_PREFIX):
+    if not reported_on_fast_path(suite):
         return []
     compared = {(c.scenario, c.algo) for c in comparisons}
     return sorted({(run.scenario, run.contestant) for run in suite.runs} - compared)
@@ -261,11 +267,17 @@ UNCOMPARED_NOTE = (
 )
 
 
+def uncompared_text(pair: tuple[str, str]) -> str:
+    """One (scenario, algorithm) pair without a comparison, in a line."""
+    scenario, algo = pair
+    return f"{algo} on {scenario}"
+
+
 def uncompared_markdown(pairs: list[tuple[str, str]]) -> list[str]:
     """A suite page's section of its pairs without a comparison (nothing when none)."""
     if not pairs:
         return []
-    items = [f"- {algo} on {scenario}" for scenario, algo in pairs]
+    items = [f"- {uncompared_text(pair)}" for pair in pairs]
     return ["## Not compared with the reference path", "", UNCOMPARED_NOTE, "", *items, ""]
 
 

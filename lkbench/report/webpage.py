@@ -22,6 +22,7 @@ from lkbench.report.equivalence import (
     UNCOMPARED_NOTE,
     disagreement_text,
     gap_text,
+    uncompared_text,
 )
 from lkbench.report.generalization import interval_text, shown_columns
 from lkbench.report.leaderboard import LANE_TABLE, lane_rows
@@ -201,9 +202,7 @@ def _section(s: dict[str, Any], anchor: str, whole: bool = True) -> list[str]:
         parts.append("</ul>")
     if s.get("uncompared"):
         parts.append(f'<p class="note">{html.escape(UNCOMPARED_NOTE)}</p><ul class="note">')
-        parts.extend(
-            f"<li>{html.escape(f'{algo} on {scenario}')}</li>" for scenario, algo in s["uncompared"]
-        )
+        parts.extend(f"<li>{html.escape(uncompared_text(p))}</li>" for p in s["uncompared"])
         parts.append("</ul>")
     if s.get("disagreements"):
         parts.append(f'<p class="note">{html.escape(DISAGREEMENTS_NOTE)}</p><ul class="note">')
