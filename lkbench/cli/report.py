@@ -132,7 +132,8 @@ def compare(
     from lkbench.report import equivalence
 
     with user_errors():
-        text = equivalence.markdown(*equivalence.load_pair(Path(results), first, second))
+        pair = equivalence.load_pair(Path(results), first, second)
+        text = equivalence.markdown(equivalence.compared(*pair))
     if markdown:
         Path(markdown).write_text(text)
     else:

@@ -84,28 +84,47 @@ def load_pair(results: Path, first: str, second: str) -> tuple[SuiteResults, Sui
     return load_suite_results(results / first), load_suite_results(results / second)
 
 
-def markdown(first: SuiteResults, second: SuiteResults) -> str:
+@dataclass(frozen=True)
+class PairComparison:
+    """Two suites compared once: every measure's intervals and probability, and each
+    claim's verdict on both (their bootstraps are the costly part, so each page that
+    shows or uses a pair reads this rather than computing them again)."""
+
+    first: SuiteResults
+    second: SuiteResults
+    comparisons: list[Comparison]
+    verdicts: list[tuple[str, str, str | None]]
+    """(claim, verdict on the first, verdict on the second or None), the first's order."""
+
+
+def compared(first: SuiteResults, second: SuiteResults) -> PairComparison:
+    """``compare`` and both suites' claims, computed once."""
+    theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
+    verdicts = [(c.claim, c.verdict, theirs.get(c.claim)) for c in evaluate_claims(first.runs)]
+    return PairComparison(first, second, compare(first, second), verdicts)
+
+
+def markdown(pair: PairComparison) -> str:
     """The comparison table and the claims' verdicts side by side."""
 
     def iqm(v: tuple[float, float, float]) -> str:
         return f"{v[0]:.1f} [{v[1]:.1f}, {v[2]:.1f}]"
 
+    first, second = pair.first.name, pair.second.name
     lines = [
-        f"| task | algorithm | measure | {first.name} | {second.name} | intervals overlap "
-        f"| P({first.name} > {second.name}) |",
+        f"| task | algorithm | measure | {first} | {second} | intervals overlap "
+        f"| P({first} > {second}) |",
         "|---|---|---|---|---|---|---|",
     ]
-    for c in compare(first, second):
+    for c in pair.comparisons:
         lines.append(
             f"| {c.task} | {c.algo} | {c.measure} | {iqm(c.first)} | {iqm(c.second)} | "
             f"{'yes' if c.overlap else '**no**'} | {c.probability:.2f} |"
         )
-    verdicts = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
-    lines += ["", f"| claim | {first.name} | {second.name} | agree |", "|---|---|---|---|"]
-    for claim in evaluate_claims(first.runs):
-        other = verdicts.get(claim.claim, "-")
-        same = "yes" if other == claim.verdict else "**no**"
-        lines.append(f"| {claim.claim} | {claim.verdict} | {other} | {same} |")
+    lines += ["", f"| claim | {first} | {second} | agree |", "|---|---|---|---|"]
+    for claim, verdict, other in pair.verdicts:
+        same = "yes" if other == verdict else "**no**"
+        lines.append(f"| {claim} | {verdict} | {other or '-'} | {same} |")
     return "\n".join(lines) + "\n"
 
 
@@ -125,13 +144,15 @@ def equivalence_pairs(results: Path) -> list[tuple[str, str]]:
     ]
 
 
-def equivalence_comparisons(results: Path) -> list[Comparison]:
-    """Every comparison of every pair of tuning suites in a results directory."""
-    return [
-        c
-        for fast, reference in equivalence_pairs(results)
-        for c in compare(*load_pair(results, fast, reference))
-    ]
+def tuning_pairs(results: Path) -> list[PairComparison]:
+    """Every pair of tuning suites in a results directory, each loaded and compared
+    once (the leaderboard's lists and equivalence.md all read these)."""
+    return [compared(*load_pair(results, fast, ref)) for fast, ref in equivalence_pairs(results)]
+
+
+def equivalence_comparisons(pairs: list[PairComparison]) -> list[Comparison]:
+    """Every comparison of these pairs of tuning suites."""
+    return [c for pair in pairs for c in pair.comparisons]
 
 
 def equivalence_gaps(comparisons: list[Comparison]) -> list[Comparison]:
@@ -162,19 +183,21 @@ class Disagreement:
     """The tracks the pair ran on."""
 
 
-def verdict_disagreements(results: Path) -> list[Disagreement]:
-    """Every claim whose verdicts part on some pair of tuning suites."""
-    out = []
-    for fast, reference in equivalence_pairs(results):
-        first, second = load_pair(results, fast, reference)
-        theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
-        scenarios = frozenset(run.scenario for run in first.runs)
-        out += [
-            Disagreement(fast, reference, c.claim, c.verdict, theirs[c.claim], scenarios)
-            for c in evaluate_claims(first.runs)
-            if c.claim in theirs and theirs[c.claim] != c.verdict
-        ]
-    return out
+def verdict_disagreements(pairs: list[PairComparison]) -> list[Disagreement]:
+    """Every claim whose verdicts part on one of these pairs of tuning suites."""
+    return [
+        Disagreement(
+            pair.first.name,
+            pair.second.name,
+            claim,
+            verdict,
+            other,
+            frozenset(run.scenario for run in pair.first.runs),
+        )
+        for pair in pairs
+        for claim, verdict, other in pair.verdicts
+        if other is not None and other != verdict
+    ]
 
 
 def reported_on_fast_path(suite: SuiteResults) -> bool:
@@ -281,9 +304,8 @@ def uncompared_markdown(pairs: list[tuple[str, str]]) -> list[str]:
     return ["## Not compared with the reference path", "", UNCOMPARED_NOTE, "", *items, ""]
 
 
-def equivalence_page(results: Path) -> str | None:
+def equivalence_page(pairs: list[PairComparison]) -> str | None:
     """``equivalence.md``: every pair's comparison (None when there is no pair)."""
-    pairs = equivalence_pairs(results)
     if not pairs:
         return None
     lines = [
@@ -296,8 +318,8 @@ def equivalence_page(results: Path) -> str | None:
         "agree; where they do not, docs/fast-path.md says why.",
         "",
     ]
-    for fast, reference in pairs:
-        first, second = load_pair(results, fast, reference)
-        coverage = f"{len(first.runs)} and {len(second.runs)} cells"
-        lines += [f"## {fast} against {reference} ({coverage})", "", markdown(first, second)]
+    for pair in pairs:
+        coverage = f"{len(pair.first.runs)} and {len(pair.second.runs)} cells"
+        heading = f"## {pair.first.name} against {pair.second.name} ({coverage})"
+        lines += [heading, "", markdown(pair)]
     return "\n".join(lines)

@@ -34,6 +34,7 @@ from lkbench.report.equivalence import (
     suite_disagreements,
     suite_gaps,
     suite_uncompared,
+    tuning_pairs,
     uncompared_markdown,
     verdict_disagreements,
 )
@@ -274,9 +275,10 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
     """Write every suite's files and the page; return what was written."""
     out.mkdir(parents=True, exist_ok=True)
     written, sections = [], []
-    comparisons = equivalence_comparisons(results)
+    pairs = tuning_pairs(results)
+    comparisons = equivalence_comparisons(pairs)
     gaps = equivalence_gaps(comparisons)
-    parted = verdict_disagreements(results)
+    parted = verdict_disagreements(pairs)
     for directory in suite_directories(results):
         suite = load_suite_results(directory)
         if not suite.runs:
@@ -338,7 +340,7 @@ def write_leaderboards(results: Path, out: Path) -> list[Path]:
                 "cells": len(rows),
             }
         )
-    equivalence = equivalence_page(results)
+    equivalence = equivalence_page(pairs)
     if equivalence is not None:
         write_atomic(out / "equivalence.md", equivalence.encode())
         written.append(out / "equivalence.md")

@@ -101,7 +101,7 @@ def test_a_task_with_large_numbers_no_longer_decides_the_pooled_comparison():
 
 
 def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
-    from lkbench.report.equivalence import compare, markdown
+    from lkbench.report.equivalence import compare, compared, markdown
     from lkbench.report.leaderboard import SuiteResults
 
     same = [_run("dqn", "none", s, episodes=10 + s) for s in range(5)]
@@ -112,24 +112,24 @@ def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
     assert episodes.overlap and episodes.probability == 0.5 and steps.overlap and laps.overlap
     (apart, _, _) = compare(c, a)
     assert not apart.overlap and apart.probability == 1.0
-    text = markdown(a, c)
+    text = markdown(compared(a, c))
     assert "| oval none penalised | dqn | episodes to converge |" in text and "**no**" in text
 
 
 def test_the_equivalence_page_pairs_each_fast_suite_with_its_reference_twin(tmp_path):
     import shutil
 
-    from lkbench.report.equivalence import equivalence_page, equivalence_pairs
+    from lkbench.report.equivalence import equivalence_page, equivalence_pairs, tuning_pairs
 
     root = Path(__file__).resolve().parents[2] / "results"
     for name in ("tune-path-fast", "tune-path-reference", "quick"):
         shutil.copytree(root / name, tmp_path / name)
     shutil.copytree(root / "tune-path-fast", tmp_path / "tune-path-fast-alone")  # no twin
     assert equivalence_pairs(tmp_path) == [("tune-path-fast", "tune-path-reference")]
-    page = equivalence_page(tmp_path)
+    page = equivalence_page(tuning_pairs(tmp_path))
     assert page is not None and "## tune-path-fast against tune-path-reference" in page
     assert page.count("| racetrack none penalised |") == 9  # 3 agents x 3 measures
-    assert equivalence_page(tmp_path / "quick") is None
+    assert equivalence_page(tuning_pairs(tmp_path / "quick")) is None
 
 
 def test_a_fast_path_page_lists_the_measures_whose_equivalence_failed():
