@@ -127,8 +127,9 @@ def compare(
     ] = None,
 ) -> None:
     """Compare two suites of the same cells (the fast and the reference path): per task
-    and algorithm the IQM [95% CI] of episodes to converge and of evaluation laps on
-    each, whether the intervals overlap, P(first > second); the claims' verdicts on both."""
+    and algorithm the IQM [95% CI] of episodes and steps to converge, of evaluation laps
+    and of the evaluation's off-track share on each, whether the intervals overlap,
+    P(first > second); the claims' verdicts on both."""
     from lkbench.report import equivalence
 
     with user_errors():

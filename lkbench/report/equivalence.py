@@ -3,12 +3,13 @@ statistics: ``lkbench compare``.
 
 For each task (scenario x scheme x reward) and algorithm both suites have: the IQM
 with its 95% stratified bootstrap interval of episodes to converge, of environment
-steps to converge (both censored at the budget, as the leaderboard's) and of evaluation
-laps on each path, whether the intervals overlap, and the probability that a run of
-the first suite has the larger value (0.5: neither path is ahead). Then each claim's
-verdict on each suite, and whether they agree. The rule of docs/fast-path.md: a suite's
-fast-path numbers may be reported once, on its tasks, the intervals overlap, the
-probabilities are near 0.5, and the verdicts agree.
+steps to converge (both censored at the budget, as the leaderboard's), of evaluation
+laps and of the evaluation's off-track share (claim d's input) on each path, whether
+the intervals overlap, and the probability that a run of the first suite has the
+larger value (0.5: neither path is ahead). Then each claim's verdict on each suite,
+and whether they agree. The rule of docs/fast-path.md: a suite's fast-path numbers
+may be reported once, on its tasks, the intervals overlap, the probabilities are near
+0.5, and the verdicts agree.
 """
 
 from __future__ import annotations
@@ -24,11 +25,19 @@ from lkbench.report.claims import evaluate_claims
 from lkbench.report.leaderboard import SuiteResults, load_suite_results
 from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
 
-#: The measures compared: name -> the value of a run.
+
+def _off_track_percent(run: Run) -> float | None:
+    share = run.evaluation.get("off_track_share")
+    return None if share is None else 100.0 * share
+
+
+#: The measures compared: name -> the value of a run. The off-track share is claim d's
+#: input: without it d's verdicts could part while every compared measure agreed.
 MEASURES: dict[str, Callable[[Run], float | None]] = {
     "episodes to converge": lambda r: float(r.episodes),
     "steps to converge": lambda r: float(r.steps),
     "evaluation laps": lambda r: r.evaluation["laps"],
+    "evaluation off-track share (%)": _off_track_percent,
 }
 
 

@@ -108,9 +108,10 @@ def test_two_paths_compare_by_intervals_probabilities_and_verdicts():
     later = [_run("dqn", "none", s, episodes=100 + s) for s in range(5)]
     a, b, c = (SuiteResults(name, {}, runs, 5) for name, runs in
                (("fast", same), ("reference", same), ("slow", later)))  # fmt: skip
-    (episodes, steps, laps) = compare(a, b)
+    (episodes, steps, laps, off_track) = compare(a, b)
     assert episodes.overlap and episodes.probability == 0.5 and steps.overlap and laps.overlap
-    (apart, _, _) = compare(c, a)
+    assert off_track.measure == "evaluation off-track share (%)" and off_track.overlap
+    (apart, _, _, _) = compare(c, a)
     assert not apart.overlap and apart.probability == 1.0
     text = markdown(compared(a, c))
     assert "| oval none penalised | dqn | episodes to converge |" in text and "**no**" in text
@@ -128,7 +129,7 @@ def test_the_equivalence_page_pairs_each_fast_suite_with_its_reference_twin(tmp_
     assert equivalence_pairs(tmp_path) == [("tune-path-fast", "tune-path-reference")]
     page = equivalence_page(tuning_pairs(tmp_path))
     assert page is not None and "## tune-path-fast against tune-path-reference" in page
-    assert page.count("| racetrack none penalised |") == 9  # 3 agents x 3 measures
+    assert page.count("| racetrack none penalised |") == 12  # 3 agents x 4 measures
     assert equivalence_page(tuning_pairs(tmp_path / "quick")) is None
 
 
