@@ -27,6 +27,8 @@ from lkbench.report.stats import probability_of_improvement, stratified_bootstra
 
 
 def _off_track_percent(run: Run) -> float | None:
+    """The evaluation's off-track share in percent (None in records without it), so
+    that the tables' one decimal shows it."""
     share = run.evaluation.get("off_track_share")
     return None if share is None else 100.0 * share
 

@@ -75,7 +75,7 @@ def check_batch(configs: Sequence[TrainConfig]) -> None:
 
 def batch_env(first: TrainConfig, terminations: list[str]) -> FastVecEnv | FastRotationVecEnv:
     """The batch's envs: one scenario's, or (a track set) each env on its rotation."""
-    options = env_options(dataclasses.asdict(first)) | {
+    options: dict[str, Any] = env_options(dataclasses.asdict(first)) | {
         "termination": terminations, "grip_band": first.grip_band,
     }  # fmt: skip
     if is_track_set(first.scenario):

@@ -410,8 +410,9 @@ def resume_config(run_dir: Path) -> TrainConfig:
         raise InputError(f"{run_dir}: not a run directory (no config.json) to resume")
     recorded = read_json(run.config)
     names = {f.name for f in dataclasses.fields(TrainConfig)}
-    kept = {k: v for k, v in recorded.items() if k in names}
-    return TrainConfig(**kept | {"out": run_dir, "algo": recorded_spec(recorded)})
+    kept: dict[str, Any] = {k: v for k, v in recorded.items() if k in names}
+    kept |= {"out": run_dir, "algo": recorded_spec(recorded)}
+    return TrainConfig(**kept)
 
 
 _INT_FIELDS = ("episode", "steps", "total_steps", "laps")

@@ -238,7 +238,10 @@ class ActionClipper:
         """The action as three finite floats inside the space (ValueError: not three
         finite numbers)."""
         controls = _controls(action, step)
-        clipped = tuple(min(max(v, lo), hi) for v, (lo, hi) in zip(controls, _BOUNDS, strict=True))
+        steer, accel, brake = (
+            min(max(v, lo), hi) for v, (lo, hi) in zip(controls, _BOUNDS, strict=True)
+        )
+        clipped = (steer, accel, brake)
         if clipped != controls and not self.warned:
             self.warned = True
             warnings.warn(
