@@ -16,6 +16,7 @@ run is another sample of the algorithm, not a replay of SB3's.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -125,6 +126,8 @@ class BatchTD3:
         train_if_due(self._step, p.learning_starts, p.train_freq, p.gradient_steps, self._train)
 
     def _train(self) -> None:
+        """One update of every agent, its gradients by :class:`BatchMLP`'s own
+        backward passes (autograd's operations, without its graph)."""
         p = self.params
         obs, act, rew, done, nxt = self.memory.sample(self._rngs, p.batch_size)
         with torch.no_grad():
@@ -135,26 +138,30 @@ class BatchTD3:
                 noise = noise.clamp(-self.noise_clip, self.noise_clip)
             next_act = (self.actor_target(nxt) + noise).clamp(-1.0, 1.0)
             next_in = torch.cat([nxt, next_act], dim=2)
-            next_q = torch.stack([t(next_in).squeeze(-1) for t in self.critic_targets]).min(0)
-            target = rew + (1.0 - done) * p.gamma * next_q.values
-        current = [c(torch.cat([obs, act], dim=2)).squeeze(-1) for c in self.critics]
-        loss = torch.stack([((q - target) ** 2).mean(1).sum() for q in current]).sum()
-        self.critic_opt.zero_grad()
-        loss.backward()
-        self.critic_opt.step()
-        self._updates += 1
-        if self._updates % self.policy_delay == 0:
-            q = self.critics[0](torch.cat([obs, self.actor(obs)], dim=2)).squeeze(-1)
-            actor_loss = -q.mean(1).sum()
-            self.actor_opt.zero_grad()
-            # the actor's gradients only: SB3 fills the critics' too, and discards them
-            actor_loss.backward(inputs=self._actor_parameters)
-            self.actor_opt.step()
-            for copy, net in zip(self.critic_targets, self.critics, strict=True):
-                copy.copy_from(net, p.tau)
-            self.actor_target.copy_from(self.actor, p.tau)
-            if not torch.isfinite(actor_loss):
-                raise FloatingPointError(f"a {self.algo} loss is not finite")
+            next_q = functools.reduce(torch.minimum, [t(next_in) for t in self.critic_targets])
+            target = rew + (1.0 - done) * p.gamma * next_q.squeeze(-1)
+            set_critic_gradients(self.critics, torch.cat([obs, act], dim=2), target)
+            self.critic_opt.step()
+            self._updates += 1
+            if self._updates % self.policy_delay == 0:
+                self._update_actor(obs)
+
+    def _update_actor(self, obs: torch.Tensor) -> None:
+        """The actor ascends its first critic's value (loss: minus its mean); the
+        targets follow by ``tau``."""
+        actor_kept = self.actor.forward_kept(obs)
+        critic_kept = self.critics[0].forward_kept(torch.cat([obs, actor_kept[-1]], dim=2))
+        q = critic_kept[-1]
+        if not torch.isfinite(q.mean(1).sum()):
+            raise FloatingPointError(f"a {self.algo} loss is not finite")
+        at_input = self.critics[0].input_gradient(
+            critic_kept, torch.full_like(q, -1.0 / q.shape[1])
+        )
+        self.actor.set_gradients(actor_kept, at_input[..., obs.shape[2] :])
+        self.actor_opt.step()
+        for copy, net in zip(self.critic_targets, self.critics, strict=True):
+            copy.copy_from(net, self.params.tau)
+        self.actor_target.copy_from(self.actor, self.params.tau)
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = copied(obs)
@@ -190,3 +197,17 @@ def copy_critics(
     for k, (critic, target) in enumerate(zip(critics, targets, strict=True)):
         copy_into(policy.critic.q_networks[k], critic, b)
         copy_into(policy.critic_target.q_networks[k], target, b)
+
+
+def set_critic_gradients(
+    critics: Sequence[BatchMLP], inputs: torch.Tensor, target: torch.Tensor, weight: float = 1.0
+) -> None:
+    """The critics' gradients of ``weight`` x the sum of their mean squared errors
+    against ``target`` (B x N), by their own backward passes (SB3's critic loss: TD3's
+    weight 1, SAC's 1/2). The loss's gradient at each output is written as autograd
+    forms it (``grad * (2 * error)``, grad the weight over N), so that its rounding is
+    autograd's too."""
+    for critic in critics:
+        kept = critic.forward_kept(inputs)
+        error = kept[-1].squeeze(-1) - target
+        critic.set_gradients(kept, (2.0 * error * (weight / target.shape[1])).unsqueeze(-1))

@@ -47,17 +47,66 @@ class BatchMLP(torch.nn.Module):
         self.out_activation = out_activation
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        """x: B x N x in -> B x N x out. The ReLU works in place on the product it
+        """x: B x N x in -> B x N x out."""
+        return self.forward_kept(x)[-1]
+
+    def forward_kept(self, x: torch.Tensor) -> list[torch.Tensor]:
+        """The forward pass, keeping what :meth:`set_gradients` and
+        :meth:`input_gradient` need: the input and every layer's output after its
+        activation (the last is the network's output; run it under
+        ``torch.no_grad()`` for them). The ReLU works in place on the product it
         follows (whose gradient needs its inputs, not its output): one tensor less to
         allocate per layer."""
+        kept = [x]
         last = len(self.weights) - 1
         for k, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             x = torch.baddbmm(b.unsqueeze(1), x, w)
             if k < last:
                 x = x.relu_()
+            elif self.out_activation == "tanh":
+                x = torch.tanh(x)
+            kept.append(x)
+        return kept
+
+    def set_gradients(self, kept: list[torch.Tensor], grad_out: torch.Tensor) -> None:
+        """Backpropagate ``grad_out`` (the loss's gradient at the output, B x N x out)
+        through the pass :meth:`forward_kept` kept, into the parameters' ``.grad``
+        (replaced, as after ``zero_grad``), for the optimizer."""
+        grads, _ = self._backward(kept, grad_out, parameters=True)
+        for (grad_w, grad_b), w, b in zip(grads, self.weights, self.biases, strict=True):
+            w.grad, b.grad = grad_w, grad_b
+
+    def input_gradient(self, kept: list[torch.Tensor], grad_out: torch.Tensor) -> torch.Tensor:
+        """The loss's gradient at the input of the kept pass, the parameters' untouched
+        (an actor's loss through its critic)."""
+        return self._backward(kept, grad_out, parameters=False)[1]
+
+    def _backward(
+        self, kept: list[torch.Tensor], grad_out: torch.Tensor, parameters: bool
+    ) -> tuple[list[tuple[torch.Tensor, torch.Tensor]], torch.Tensor]:
+        """Each layer's (weight, bias) gradients, first layer first (only if
+        ``parameters``), and the gradient at the input (only if not: a network's own
+        update needs none; else the first layer's output gradient is returned).
+
+        Why by hand: autograd's graph of these small layers costs more than their
+        arithmetic on a CPU (its nodes, saved tensors and engine: a fifth of a
+        critic's update for 20 agents). These are autograd's own operations, in its
+        order (``tanh_backward``, ``threshold_backward``, the batched products with
+        transposes, the bias's sum over rows), so the gradients are its to the bit
+        (tests/fast/test_nets.py)."""
+        g = grad_out
         if self.out_activation == "tanh":
-            x = torch.tanh(x)
-        return x
+            g = torch.ops.aten.tanh_backward(g, kept[-1])
+        weights = list(self.weights)
+        grads: list[tuple[torch.Tensor, torch.Tensor]] = []
+        for k in range(len(weights) - 1, -1, -1):
+            if parameters:
+                grads.append((torch.bmm(kept[k].transpose(1, 2), g), g.sum(1)))
+            if k > 0 or not parameters:
+                g = torch.bmm(g, weights[k].transpose(1, 2))
+            if k > 0:
+                g = torch.ops.aten.threshold_backward(g, kept[k], 0)
+        return grads[::-1], g
 
     def agent_network(
         self, b: int, outputs: slice | None = None

@@ -18,6 +18,7 @@ is another sample of SAC, not a replay of SB3's; agents share no number.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any, cast
@@ -27,7 +28,16 @@ import numpy as np
 import torch
 
 from lkbench.agents.params import SACParams
-from lkbench.fast.ddpg import HIGH, LOW, copied, copy_critics, predicted, scale, unscale
+from lkbench.fast.ddpg import (
+    HIGH,
+    LOW,
+    copied,
+    copy_critics,
+    predicted,
+    scale,
+    set_critic_gradients,
+    unscale,
+)
 from lkbench.fast.memory import BatchMemory
 from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
 
@@ -117,12 +127,9 @@ class BatchSAC:
         with torch.no_grad():
             next_act, next_log_prob = self._policy(nxt)
             next_in = torch.cat([nxt, next_act], dim=2)
-            next_q = torch.stack([t(next_in).squeeze(-1) for t in self.critic_targets]).min(0)
-            target = rew + (1.0 - done) * p.gamma * (next_q.values - alpha * next_log_prob)
-        current = [c(torch.cat([obs, act], dim=2)).squeeze(-1) for c in self.critics]
-        critic_loss = 0.5 * torch.stack([((q - target) ** 2).mean(1).sum() for q in current]).sum()
-        self.critic_opt.zero_grad()
-        critic_loss.backward()
+            next_q = functools.reduce(torch.minimum, [t(next_in) for t in self.critic_targets])
+            target = rew + (1.0 - done) * p.gamma * (next_q.squeeze(-1) - alpha * next_log_prob)
+            set_critic_gradients(self.critics, torch.cat([obs, act], dim=2), target, weight=0.5)
         self.critic_opt.step()
         pi_in = torch.cat([obs, actions_pi], dim=2)
         q_pi = torch.stack([c(pi_in).squeeze(-1) for c in self.critics]).min(0).values

@@ -50,3 +50,29 @@ def test_a_polyak_update_is_each_tensor_s_own(tau):
     mine.copy_from(theirs, tau)
     for got, want in zip(mine.parameters(), expected, strict=True):
         assert torch.equal(got.detach(), want)
+
+
+@pytest.mark.parametrize("rows", [64, 100])  # a power of two, and not
+@pytest.mark.parametrize("out_activation", [None, "tanh"])
+def test_the_hand_written_backward_is_autograd_s_to_the_bit(rows, out_activation):
+    """A mean squared error's gradients by ``set_gradients`` and autograd's, and a loss
+    through the network to its input (an actor's through its critic)."""
+    net = BatchMLP([26, 64, 64, 3], [1, 2, 3], out_activation=out_activation)
+    gen = torch.Generator().manual_seed(rows)
+    x = torch.randn(3, rows, 26, generator=gen)
+    target = torch.randn(3, rows, 3, generator=gen)
+    ((net(x) - target) ** 2).mean(1).sum().backward()
+    expected = [p.grad.clone() for p in net.parameters()]
+    with torch.no_grad():
+        kept = net.forward_kept(x)
+        net.set_gradients(kept, 2.0 * (kept[-1] - target) * (1.0 / rows))
+    for p, want in zip(net.parameters(), expected, strict=True):
+        assert torch.equal(p.grad, want)
+
+    leaf = x.clone().requires_grad_()
+    (-net(leaf).mean(1).sum()).backward(inputs=[leaf])
+    with torch.no_grad():
+        kept = net.forward_kept(x)
+        got = net.input_gradient(kept, torch.full_like(kept[-1], -1.0 / rows))
+    assert torch.equal(got, leaf.grad)
+    assert not torch.equal(got, torch.zeros_like(got))
