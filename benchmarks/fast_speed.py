@@ -8,12 +8,14 @@
    path, the same algorithm, scenario and budgets: whole runs of 2 x --steps, and the
    marginal rate between budgets of --steps and 2 x --steps, in which a run's fixed
    costs (saving its model, a 3.7 MB Q-table for one; its provenance) cancel: the
-   rate at which a benchmark budget, 25-130 times longer, trains.
+   rate at which a benchmark budget, 25-130 times longer, trains. --rounds times,
+   the paths taking turns going first; the median ratio and its range are printed.
 
 Compilation and imports are paid before the clocks start. Ratios are what to read:
 both paths run under the same load.
 
     python benchmarks/fast_speed.py [--scenario racetrack] [--steps 3000] [--batch 20]
+        [--rounds 3]
         [--algos qlearn dqn dqn-noreplay ddac td3 sac]
 """
 
@@ -62,13 +64,20 @@ def env_rates(scenario: str, seconds: float) -> list[tuple[str, float]]:
     return rows
 
 
-def training_rates(
-    algo: str, scenario: str, steps: int, batch: int, work: Path
-) -> tuple[tuple[float, float], tuple[float, float]]:
+Rates = tuple[float, float]
+"""Steps/s: (whole runs of 2 x steps, the marginal rate between steps and 2 x steps)."""
+
+
+def training_rounds(
+    algo: str, scenario: str, steps: int, batch: int, work: Path, rounds: int
+) -> list[tuple[Rates, Rates]]:
     """Steps/s of one seed on the reference path and per seed of a batch on the fast
-    path: (whole runs of 2 x ``steps``, the marginal rate between budgets ``steps`` and
-    2 x ``steps``). A run's fixed costs (saving its model, its provenance) count in
-    the first and cancel in the second, the rate at which a longer budget trains."""
+    path, ``rounds`` times: (whole runs of 2 x ``steps``, the marginal rate between
+    budgets ``steps`` and 2 x ``steps``). A run's fixed costs (saving its model, its
+    provenance) count in the first and cancel in the second, the rate at which a
+    longer budget trains. The paths take turns going first, so that a machine whose
+    speed drifts weighs on both (on 2026-12-23 this machine's reference TD3 trained at 246
+    and at 155 steps/s in two runs 15 minutes apart)."""
     from lkbench.run.batch import train_batch
     from lkbench.run.train import TrainConfig, train
 
@@ -80,19 +89,41 @@ def training_rates(
         run()
         return time.perf_counter() - start
 
-    def rates(run: Callable[[int, str], object], seeds: int) -> tuple[float, float]:
+    def rates(run: Callable[[int, str], object], seeds: int) -> Rates:
         short, long = seconds(lambda: run(steps, "short")), seconds(lambda: run(2 * steps, "long"))
+        shutil.rmtree(work)
+        work.mkdir()
         return 2 * steps * seeds / long, steps * seeds / (long - short)
 
+    def reference() -> Rates:
+        return rates(lambda budget, name: train(config(0, f"ref-{name}", budget)), 1)
+
+    def fast() -> Rates:
+        return rates(
+            lambda budget, name: train_batch(
+                [config(s, f"fast-{name}-{s}", budget) for s in range(batch)]
+            ),
+            batch,
+        )
+
     train_batch([config(0, "warm-fast", steps)])  # compile and import before the clocks
-    reference = rates(lambda budget, name: train(config(0, f"ref-{name}", budget)), 1)
-    fast = rates(
-        lambda budget, name: train_batch(
-            [config(s, f"fast-{name}-{s}", budget) for s in range(batch)]
-        ),
-        batch,
-    )
-    return reference, fast
+    measured = []
+    for k in range(rounds):
+        if k % 2 == 0:
+            ref = reference()
+            measured.append((ref, fast()))
+        else:
+            fst = fast()
+            measured.append((reference(), fst))
+    return measured
+
+
+def ratio_text(ratios: list[float]) -> str:
+    """The median ratio, and the range over rounds when there are several."""
+    median = float(np.median(ratios))
+    if len(ratios) == 1:
+        return f"x{median:,.1f}"
+    return f"x{median:,.1f} ({min(ratios):,.1f}-{max(ratios):,.1f})"
 
 
 def main() -> None:
@@ -102,6 +133,9 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=20, help="seeds in a fast-path batch")
     parser.add_argument("--seconds", type=float, default=3.0, help="per env measurement")
     parser.add_argument("--threads", type=int, default=1, help="numba threads")
+    parser.add_argument(
+        "--rounds", type=int, default=3, help="training measurements per agent, paths taking turns"
+    )
     parser.add_argument(
         "--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac", "td3", "sac"]
     )
@@ -123,14 +157,19 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="lkbench-speed-"))
     try:
         for algo in args.algos:
-            ref, fast = training_rates(algo, args.scenario, args.steps, args.batch, work)
+            rounds = training_rounds(algo, args.scenario, args.steps, args.batch, work, args.rounds)
+            for k, (ref, fast) in enumerate(rounds):
+                print(
+                    f"  {algo:<13} round {k + 1}: reference {ref[0]:>7,.0f}  fast"
+                    f" {fast[0]:>8,.0f}  x{fast[0] / ref[0]:<5,.1f} | reference"
+                    f" {ref[1]:>7,.0f}  fast {fast[1]:>8,.0f}  x{fast[1] / ref[1]:,.1f}"
+                )
+            whole = [fast[0] / ref[0] for ref, fast in rounds]
+            marginal = [fast[1] / ref[1] for ref, fast in rounds]
             print(
-                f"  {algo:<13} reference {ref[0]:>7,.0f}  fast {fast[0]:>8,.0f}"
-                f"  x{fast[0] / ref[0]:<5,.1f} | reference {ref[1]:>7,.0f}  fast"
-                f" {fast[1]:>8,.0f}  x{fast[1] / ref[1]:,.1f}"
+                f"  {algo:<13} median over {len(rounds)} round(s): whole runs"
+                f" {ratio_text(whole)} | marginal {ratio_text(marginal)}"
             )
-            shutil.rmtree(work)
-            work.mkdir()
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
