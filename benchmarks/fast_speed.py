@@ -77,7 +77,7 @@ def training_rounds(
     provenance) count in the first and cancel in the second, the rate at which a
     longer budget trains. The paths take turns going first, so that a machine whose
     speed drifts weighs on both (on 2026-12-23 this machine's reference TD3 trained at 246
-    and at 155 steps/s in two runs 15 minutes apart)."""
+    and at 155 steps/s in two runs 20 minutes apart)."""
     from lkbench.run.batch import train_batch
     from lkbench.run.train import TrainConfig, train
 
