@@ -81,7 +81,6 @@ class BatchTD3:
             copy.copy_from(critic)
         lr = params.learning_rate
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
-        self._actor_parameters = list(self.actor.parameters())
         critic_params = [p for c in self.critics for p in c.parameters()]
         self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]

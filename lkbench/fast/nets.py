@@ -88,9 +88,9 @@ class BatchMLP(torch.nn.Module):
     def _backward(
         self, kept: list[torch.Tensor], grad_out: torch.Tensor, parameters: bool
     ) -> tuple[list[tuple[torch.Tensor, torch.Tensor]], torch.Tensor]:
-        """Each layer's (weight, bias) gradients, first layer first (only if
-        ``parameters``), and the gradient at the input (only if not: a network's own
-        update needs none; else the first layer's output gradient is returned).
+        """(the layers' (weight, bias) gradients, first layer first, or none unless
+        ``parameters``; the gradient at the input, or with ``parameters`` at the first
+        layer's output: a network's own update needs no input gradient).
 
         Why by hand: autograd's graph of these small layers costs more than their
         arithmetic on a CPU (its nodes, saved tensors and engine: a fifth of a
