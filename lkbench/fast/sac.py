@@ -21,7 +21,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Sequence
-from typing import Any, cast
+from typing import Any, NamedTuple, cast
 
 import gymnasium as gym
 import numpy as np
@@ -46,6 +46,19 @@ LOG_STD_MIN, LOG_STD_MAX, SQUASH_EPS = -20.0, 2.0, 1e-6
 ACTION_DIM = 3
 
 
+class PolicySample(NamedTuple):
+    """A pass of the squashed Gaussian policy: its actions and log-probabilities, and
+    the actor's kept pass and the terms its backward pass reads."""
+
+    kept: list[torch.Tensor]
+    log_std: torch.Tensor
+    std: torch.Tensor
+    eps: torch.Tensor
+    action: torch.Tensor
+    squash: torch.Tensor
+    log_prob: torch.Tensor
+
+
 class BatchSAC:
     """B SAC agents (one seed each) on B envs, as a ``BatchLearner``."""
 
@@ -68,7 +81,6 @@ class BatchSAC:
         self.target_entropy = -float(ACTION_DIM)
         lr = params.learning_rate
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
-        self._actor_parameters = list(self.actor.parameters())
         critic_params = [q for c in self.critics for q in c.parameters()]
         self.critic_opt = torch.optim.Adam(critic_params, lr=lr)
         self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr)
@@ -83,17 +95,19 @@ class BatchSAC:
     def begin(self, obs: np.ndarray) -> None:
         self._current = copied(obs)
 
-    def _policy(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Sampled squashed actions (B x N x 3, in [-1, 1]) and their log-probabilities."""
-        out = self.actor(obs)
-        mu, log_std = out[..., :ACTION_DIM], out[..., ACTION_DIM:]
+    def _policy(self, obs: torch.Tensor) -> PolicySample:
+        """Sampled squashed actions (B x N x 3, in [-1, 1]), their log-probabilities and
+        what the actor's backward pass needs (no autograd: see :meth:`_update_actor`)."""
+        kept = self.actor.forward_kept(obs)
+        mu, log_std = kept[-1][..., :ACTION_DIM], kept[-1][..., ACTION_DIM:]
         std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX).exp()
         eps = torch.stack([torch.randn(mu.shape[1:], generator=g) for g in self._noise])
         u = mu + std * eps
         gaussian = -0.5 * (eps**2) - torch.log(std) - 0.5 * math.log(2 * math.pi)
         action = torch.tanh(u)
-        log_prob = (gaussian - torch.log(1.0 - action**2 + SQUASH_EPS)).sum(-1)
-        return action, log_prob
+        squash = 1.0 - action**2 + SQUASH_EPS
+        log_prob = (gaussian - torch.log(squash)).sum(-1)
+        return PolicySample(kept, log_std, std, eps, action, squash, log_prob)
 
     def act(self, step: int, total_steps: int) -> np.ndarray:
         self._step = step
@@ -102,7 +116,7 @@ class BatchSAC:
             self._scaled = scale(raw)
         else:
             with torch.no_grad():
-                action, _ = self._policy(self._current.unsqueeze(1))
+                action = self._policy(self._current.unsqueeze(1)).action
             self._scaled = action.squeeze(1).numpy().astype(np.float64)
         return unscale(self._scaled)
 
@@ -118,30 +132,59 @@ class BatchSAC:
     def _train(self) -> None:
         p = self.params
         obs, act, rew, done, nxt = self.memory.sample(self._rngs, p.batch_size)
-        actions_pi, log_prob = self._policy(obs)
+        with torch.no_grad():
+            pi = self._policy(obs)
         alpha = self.log_alpha.detach().exp().unsqueeze(1)  # before its own step, as SB3
-        alpha_loss = -(self.log_alpha.unsqueeze(1) * (log_prob + self.target_entropy).detach())
+        alpha_loss = -(self.log_alpha.unsqueeze(1) * (pi.log_prob + self.target_entropy))
         self.alpha_opt.zero_grad()
         alpha_loss.mean(1).sum().backward()
         self.alpha_opt.step()
         with torch.no_grad():
-            next_act, next_log_prob = self._policy(nxt)
-            next_in = torch.cat([nxt, next_act], dim=2)
+            following = self._policy(nxt)
+            next_in = torch.cat([nxt, following.action], dim=2)
             next_q = functools.reduce(torch.minimum, [t(next_in) for t in self.critic_targets])
-            target = rew + (1.0 - done) * p.gamma * (next_q.squeeze(-1) - alpha * next_log_prob)
+            target = rew + (1.0 - done) * p.gamma * (
+                next_q.squeeze(-1) - alpha * following.log_prob
+            )
             set_critic_gradients(self.critics, torch.cat([obs, act], dim=2), target, weight=0.5)
-        self.critic_opt.step()
-        pi_in = torch.cat([obs, actions_pi], dim=2)
-        q_pi = torch.stack([c(pi_in).squeeze(-1) for c in self.critics]).min(0).values
-        actor_loss = (alpha * log_prob - q_pi).mean(1).sum()
-        self.actor_opt.zero_grad()
-        # the actor's gradients only: SB3 fills the critics' too, and discards them
-        actor_loss.backward(inputs=self._actor_parameters)
-        self.actor_opt.step()
-        for copy, net in zip(self.critic_targets, self.critics, strict=True):
-            copy.copy_from(net, p.tau)
-        if not torch.isfinite(actor_loss):
+            self.critic_opt.step()
+            self._update_actor(obs, pi, alpha)
+            for copy, net in zip(self.critic_targets, self.critics, strict=True):
+                copy.copy_from(net, p.tau)
+
+    def _update_actor(self, obs: torch.Tensor, pi: PolicySample, alpha: torch.Tensor) -> None:
+        """The actor descends ``alpha log pi - min_k Q_k`` (each agent's mean), its
+        gradients by hand: autograd's backward operations for this loss in its order
+        (the minimum's gradient to the critic it chose, the squash's and the
+        Gaussian's terms, the clamp's mask, the two heads' gradients summed into
+        zeros as its slices' are), so that they are its to the bit
+        (tests/fast/test_updates.py)."""
+        rows = obs.shape[1]
+        pi_in = torch.cat([obs, pi.action], dim=2)
+        kept = [c.forward_kept(pi_in) for c in self.critics]
+        q_pi, chosen = torch.stack([k[-1].squeeze(-1) for k in kept]).min(0)
+        if not torch.isfinite((alpha * pi.log_prob - q_pi).mean(1).sum()):
             raise FloatingPointError("a SAC loss is not finite")
+        per_row = torch.full_like(q_pi, 1.0 / rows)  # the loss's gradient at each row
+        at_q = torch.zeros(len(kept), *q_pi.shape).scatter_(0, chosen[None], -per_row[None])
+        at_input = functools.reduce(
+            torch.add,
+            [
+                c.input_gradient(k, at_q[i].unsqueeze(-1))
+                for i, (c, k) in enumerate(zip(self.critics, kept, strict=True))
+            ],
+        )
+        at_log_prob = (per_row * alpha).unsqueeze(-1).expand_as(pi.action)
+        at_squash = -at_log_prob / pi.squash
+        at_action = -at_squash * (2.0 * pi.action) + at_input[..., obs.shape[2] :]
+        at_u = torch.ops.aten.tanh_backward(at_action, pi.action)
+        at_std = at_u * pi.eps + (-at_log_prob) / pi.std
+        in_range = (pi.log_std >= LOG_STD_MIN).logical_and_(pi.log_std <= LOG_STD_MAX)
+        at_log_std = torch.where(in_range, at_std * pi.std, torch.zeros(()))
+        # mu's gradient is u's; + 0.0 as autograd's sum of the heads into zeros (-0.0 -> 0.0)
+        at_out = torch.cat([at_u, at_log_std], dim=-1) + 0.0
+        self.actor.set_gradients(pi.kept, at_out)
+        self.actor_opt.step()
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = copied(obs)

@@ -143,3 +143,38 @@ def test_dqn_updates_are_sb3s(algo):
         learner._train()
         model.train(gradient_steps=1, batch_size=_size(learner))
     assert _gap(learner.q_net, model.q_net.q_net) < 1e-6
+
+
+def test_sac_actor_gradients_by_hand_are_autograd_s_to_the_bit(monkeypatch):
+    """The actor's loss ``alpha log pi - min_k Q_k`` written out for autograd, as SB3
+    writes it, against ``_update_actor``'s gradients by hand (the same noise draws)."""
+    from lkbench.fast import sac
+
+    params = BUILTINS["sac"].hyperparameters("racetrack", {})
+    learner = batch_learner("sac", NAMES, params, [3, 4])
+    gen = torch.Generator().manual_seed(5)
+    obs = torch.randn(2, 64, len(NAMES), generator=gen)
+    alpha = torch.rand(2, 1, generator=gen)
+    states = [g.get_state() for g in learner._noise]
+    with torch.no_grad():
+        pi = learner._policy(obs)
+    monkeypatch.setattr(learner.actor_opt, "step", lambda: None)
+    learner._update_actor(obs, pi, alpha)
+    by_hand = [p.grad for p in learner.actor.parameters()]
+    learner.actor.zero_grad()
+
+    for g, state in zip(learner._noise, states, strict=True):
+        g.set_state(state)
+    out = learner.actor(obs)
+    mu, log_std = out[..., : sac.ACTION_DIM], out[..., sac.ACTION_DIM :]
+    std = log_std.clamp(sac.LOG_STD_MIN, sac.LOG_STD_MAX).exp()
+    eps = torch.stack([torch.randn(mu.shape[1:], generator=g) for g in learner._noise])
+    gaussian = -0.5 * (eps**2) - torch.log(std) - 0.5 * np.log(2 * np.pi)
+    action = torch.tanh(mu + std * eps)
+    log_prob = (gaussian - torch.log(1.0 - action**2 + sac.SQUASH_EPS)).sum(-1)
+    pi_in = torch.cat([obs, action], dim=2)
+    q_pi = torch.stack([c(pi_in).squeeze(-1) for c in learner.critics]).min(0).values
+    parameters = list(learner.actor.parameters())
+    (alpha * log_prob - q_pi).mean(1).sum().backward(inputs=parameters)
+    for p, want in zip(parameters, by_hand, strict=True):
+        assert torch.equal(p.grad, want)
