@@ -29,6 +29,7 @@ from pathlib import Path
 from unittest import mock
 
 from lkbench.agents import one_torch_thread
+from lkbench.run.provenance import machine_line
 
 #: The schemes of the batch's runs, in turn, as a paper-grid batch has them.
 SCHEMES = ("none", "out-of-track", "stuck", "out-of-track+stuck")
@@ -69,6 +70,7 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=20, help="seeds in the batch")
     parser.add_argument("--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac"])
     args = parser.parse_args()
+    print(machine_line())
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     one_torch_thread()
     import numba

@@ -24,6 +24,7 @@ import numpy as np
 
 import lkbench  # noqa: F401  (registers the lkbench ids)
 from lkbench.agents.scripted import make_policy
+from lkbench.run.provenance import machine_line
 from lkbench.task.env import LaneKeepingEnv
 
 
@@ -115,6 +116,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="racetrack")
     parser.add_argument("--sumo-scenario", default="sumo-oval")
     args = parser.parse_args()
+    print(machine_line())
     warnings.filterwarnings("ignore")
 
     shipped = highway_env_racetrack(min(args.steps, 600))

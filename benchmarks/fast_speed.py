@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from lkbench.agents import one_torch_thread
+from lkbench.run.provenance import machine_line
 
 
 def env_rates(scenario: str, seconds: float) -> list[tuple[str, float]]:
@@ -140,6 +141,7 @@ def main() -> None:
         "--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac", "td3", "sac"]
     )
     args = parser.parse_args()
+    print(machine_line())
     os.environ.setdefault("NUMBA_NUM_THREADS", str(args.threads))
     one_torch_thread()
     import numba

@@ -16,6 +16,7 @@ import numpy as np
 
 from lkbench.agents import one_torch_thread
 from lkbench.agents.builtin import BUILTINS
+from lkbench.run.provenance import machine_line
 from lkbench.task.env import LaneKeepingEnv
 
 
@@ -64,6 +65,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--scenario", default="racetrack")
     args = parser.parse_args()
+    print(machine_line())
     one_torch_thread()
     print(f"training steps/s after 500 warm-up steps, {args.steps} timed steps, 1 torch thread")
     print(f"{'algorithm':<10}{'lkbench ' + args.scenario:>22}{'trivial env':>14}{'ratio':>8}")

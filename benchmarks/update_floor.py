@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from lkbench.agents import one_torch_thread
+from lkbench.run.provenance import machine_line
 
 SCENARIO = "racetrack"
 FILLED = 2000  # transitions in every memory before the clocks start
@@ -105,6 +106,7 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=300, help="timed updates per path")
     parser.add_argument("--algos", nargs="*", default=["ddac", "td3", "sac"])
     args = parser.parse_args()
+    print(machine_line())
     one_torch_thread()
     from lkbench.agents.builtin import BUILTINS
     from lkbench.fast.nets import denormals_flushed

@@ -144,9 +144,9 @@ def _add_provenance(provenance: dict[str, set[str]], record: dict[str, Any]) -> 
     info = record["run"]
     provenance["git commit"].add(str(info["git_commit"]))
     machine = info["machine"]
-    provenance["machine"].add(
-        f"{machine['platform']} ({machine['processor']}, {machine['cpus']} cpus)"
-    )
+    # records written before cpu_model was recorded name the architecture only
+    processor = machine.get("cpu_model") or machine["processor"]
+    provenance["machine"].add(f"{machine['platform']} ({processor}, {machine['cpus']} cpus)")
     for package, version in sorted(info["versions"].items()):
         if package != "lkbench":
             provenance[package].add(str(version))

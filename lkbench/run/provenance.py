@@ -54,14 +54,35 @@ def versions() -> dict[str, str | None]:
     return out
 
 
+def cpu_model() -> str | None:
+    """The processor's name (Linux's /proc/cpuinfo, else what ``platform`` knows): the
+    workplace's machines differ in it from one day to the next, and speeds with them,
+    so that a record or a benchmark's numbers say which one made them."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name" and value.strip():
+                return value.strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
 def machine() -> dict[str, object]:
     return {
         "hostname": platform.node(),
         "platform": platform.platform(),
         "processor": platform.machine(),
+        "cpu_model": cpu_model(),
         "cpus": os.cpu_count(),
         "omp_num_threads": os.environ.get("OMP_NUM_THREADS"),
     }
+
+
+def machine_line() -> str:
+    """One line naming this machine, for a benchmark's output to begin with."""
+    name = cpu_model() or platform.machine()
+    return f"machine: {name}, {os.cpu_count()} cpus, {platform.platform()}"
 
 
 def run_info() -> dict[str, object]:

@@ -111,6 +111,21 @@ def test_provenance_says_when_training_stopped_at_the_first_learned_episode(tmp_
     assert load_suite_results(copy / "smoke").provenance["training"] == sorted(TRAINING.values())
 
 
+def test_provenance_names_the_cpu_a_record_names(tmp_path):
+    copy = tmp_path / "results"
+    shutil.copytree(FIXTURE, copy)
+    records = sorted((copy / "smoke").glob("*/record.json"))
+    record = read_json(records[0])
+    record["run"]["machine"]["cpu_model"] = "Example CPU @ 1.00GHz"
+    write_json(records[0], record)
+    machines = load_suite_results(copy / "smoke").provenance["machine"]
+    platform = record["run"]["machine"]["platform"]
+    assert f"{platform} (Example CPU @ 1.00GHz, 2 cpus)" in machines
+    # the fixture's other records predate cpu_model: they name the architecture
+    assert all(m.endswith("(x86_64, 2 cpus)") for m in machines if "Example" not in m)
+    assert len(machines) > 1
+
+
 def test_a_learning_curve_ends_where_a_seed_stopped_at_its_learned_episode():
     whole = [(np.zeros(n), False) for n in (30, 40, 50)]
     assert curve_length(whole) == (40, False)  # the median seed's episodes
