@@ -160,19 +160,19 @@ class BatchDQN:
 
     def _train(self) -> None:
         obs, tiles, rew, done, nxt = self.memory.sample(self.explore.rngs, self.batch_size)
-        act = tiles.squeeze(-1).long()
         with torch.no_grad():
             best_next = self.q_target(nxt).max(dim=2).values
             target = rew + (1.0 - done) * self.params.gamma * best_next
-        current = self.q_net(obs).gather(2, act.unsqueeze(-1)).squeeze(-1)
-        # each agent's mean Huber loss; their sum has each agent's gradient
-        loss = torch.nn.functional.smooth_l1_loss(current, target, reduction="none").mean(1).sum()
-        self.optimizer.zero_grad()
-        loss.backward()
-        clip_per_agent(list(self.q_net.parameters()), MAX_GRAD_NORM)
+            kept = self.q_net.forward_kept(obs)
+            chosen = tiles.long()  # B x N x 1: each row's action
+            current = kept[-1].gather(2, chosen).squeeze(-1)
+            # each agent's mean Huber loss; their sum has each agent's gradient
+            loss = torch.nn.functional.smooth_l1_loss(current, target, reduction="none")
+            if not torch.isfinite(loss.mean(1).sum()):
+                raise FloatingPointError("a DQN loss is not finite")
+            self.q_net.set_gradients(kept, huber_gradient(kept[-1], chosen, current, target))
+        clip_per_agent(self.q_net.tensors, MAX_GRAD_NORM)
         self.optimizer.step()
-        if not torch.isfinite(loss):
-            raise FloatingPointError("a DQN loss is not finite")
 
     def restart(self, b: int, obs: np.ndarray) -> None:
         self._current[b] = self.encode(obs[None])[0]
@@ -189,6 +189,19 @@ class BatchDQN:
             for net in (self.q_net, self.q_target)
         )
         return sb3_dqn(self.params, env, self.seeds[b], online=online, target=target)
+
+
+def huber_gradient(
+    q: torch.Tensor, chosen: torch.Tensor, current: torch.Tensor, target: torch.Tensor
+) -> torch.Tensor:
+    """The gradient at the Q-values ``q`` (B x N x actions) of the agents' summed mean
+    Huber losses of ``current`` (q at the ``chosen`` actions, B x N x 1, as B x N) against
+    ``target``, formed as autograd forms it, so that it rounds as autograd's (the
+    mean's ``1 / N`` as its division, aten's own Huber backward, the gather's gradient
+    added into zeros): :meth:`BatchMLP.set_gradients` takes it from there."""
+    per_row = torch.ones_like(current) / current.shape[1]
+    at_current = torch.ops.aten.smooth_l1_loss_backward(per_row, current, target, 0, 1.0)
+    return torch.zeros_like(q).scatter_add_(2, chosen, at_current.unsqueeze(-1))
 
 
 Layers = Sequence[tuple[Any, Any]]

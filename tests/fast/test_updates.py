@@ -145,6 +145,41 @@ def test_dqn_updates_are_sb3s(algo):
     assert _gap(learner.q_net, model.q_net.q_net) < 1e-6
 
 
+@pytest.mark.parametrize("algo", ["dqn", "dqn-noreplay"])
+def test_dqn_gradients_by_hand_are_autograd_s_to_the_bit(algo, monkeypatch):
+    """The summed mean Huber loss written out for autograd, as SB3 writes it, against
+    ``_train``'s gradients by hand: two agents, binary tile inputs, a batch of 64 rows
+    (of 1 without replay), the targets' network apart from the online one."""
+    from lkbench.fast import dqn
+
+    params = BUILTINS[algo].hyperparameters("racetrack", {})
+    learner = BatchDQN(NAMES, params, [3, 4])
+    gen = torch.Generator().manual_seed(6)
+    rows, inputs = learner.batch_size, learner.memory.obs.shape[2]
+    obs, nxt = ((torch.rand(2, rows, inputs, generator=gen) < 0.01).float() for _ in range(2))
+    act = torch.randint(0, learner.actions.n, (2, rows, 1), generator=gen).float()
+    rew = 10.0 * torch.randn(2, rows, generator=gen)  # errors on both sides of the Huber's 1
+    done = torch.randint(0, 2, (2, rows), generator=gen).float()
+    monkeypatch.setattr(learner.memory, "sample", lambda rngs, size: (obs, act, rew, done, nxt))
+    monkeypatch.setattr(dqn, "clip_per_agent", lambda parameters, norm: None)
+    monkeypatch.setattr(learner.optimizer, "step", lambda: None)
+    learner._train()
+    by_hand = [p.grad for p in learner.q_net.parameters()]
+    learner.q_net.zero_grad()
+
+    with torch.no_grad():
+        target = rew + (1.0 - done) * params.gamma * learner.q_target(nxt).max(dim=2).values
+    current = learner.q_net(obs).gather(2, act.long()).squeeze(-1)
+    huber = torch.nn.functional.smooth_l1_loss(current, target, reduction="none")
+    error = (current - target).abs()
+    if rows > 1:  # both branches of the Huber loss are in the batch
+        assert bool((error > 1.0).any()) and bool((error < 1.0).any())
+    huber.mean(1).sum().backward()
+    for p, want in zip(learner.q_net.parameters(), by_hand, strict=True):
+        assert torch.equal(p.grad, want)
+    assert not torch.equal(by_hand[-1], torch.zeros_like(by_hand[-1]))
+
+
 def test_sac_actor_gradients_by_hand_are_autograd_s_to_the_bit(monkeypatch):
     """The actor's loss ``alpha log pi - min_k Q_k`` written out for autograd, as SB3
     writes it, against ``_update_actor``'s gradients by hand (the same noise draws)."""
