@@ -80,10 +80,12 @@ class BatchSAC:
         self.log_alpha = torch.nn.Parameter(torch.zeros(batch))
         self.target_entropy = -float(ACTION_DIM)
         lr = params.learning_rate
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
+        # fused, as the other batched learners' (one pass over each tensor; torch's
+        # default on a CPU loops over the tensors in Python, a quarter of an update)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
         critic_params = [q for c in self.critics for q in c.parameters()]
-        self.critic_opt = torch.optim.Adam(critic_params, lr=lr)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr)
+        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
+        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr, fused=True)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         self._noise = [torch.Generator().manual_seed(int(s) * 104729 + 7) for s in self.seeds]
         size = params.buffer_size
