@@ -195,8 +195,8 @@ def huber_gradient(
     q: torch.Tensor, chosen: torch.Tensor, current: torch.Tensor, target: torch.Tensor
 ) -> torch.Tensor:
     """The gradient at the Q-values ``q`` (B x N x actions) of the agents' summed mean
-    Huber losses of ``current`` (q at the ``chosen`` actions, B x N x 1, as B x N) against
-    ``target``, formed as autograd forms it, so that it rounds as autograd's (the
+    Huber losses of ``current`` (B x N: q at each row's action, ``chosen``, B x N x 1)
+    against ``target``, formed as autograd forms it, so that it rounds as autograd's (the
     mean's ``1 / N`` as its division, aten's own Huber backward, the gather's gradient
     added into zeros): :meth:`BatchMLP.set_gradients` takes it from there."""
     per_row = torch.ones_like(current) / current.shape[1]
