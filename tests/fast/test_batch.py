@@ -18,7 +18,7 @@ from lkbench.run.curve import read_curve
 from lkbench.run.rundir import RunDir
 from lkbench.run.train import TrainConfig, train
 from lkbench.scenario.xml import to_xml
-from lkbench.testing import episode_rows
+from lkbench.testing import TINY_HYPERPARAMETERS, episode_rows
 
 
 def _alone(tmp_path, name: str):
@@ -230,17 +230,20 @@ class _Killed(Exception):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["qlearn", "dqn-noreplay", "sac"])
+@pytest.mark.parametrize("algo", ["qlearn", "dqn-noreplay", "td3", "sac"])
 def test_a_killed_batch_resumes_from_its_checkpoint_as_if_never_stopped(tmp_path, algo):
     """A batch of two seeds, checkpointed every step, killed at step 500 of 900 and run
     again with resume: its episodes (but their wall times), curves and saved agents
-    are the uninterrupted batch's, and config.json says where it resumed."""
+    are the uninterrupted batch's, and config.json says where it resumed. The replay
+    learners start learning at step 100, so the kill stops them mid-learning (with the
+    benchmark's 1,000 they would not have learned before it)."""
     from lkbench.run.batch_state import checkpoint_path
 
     def configs(name: str) -> list[TrainConfig]:
         return [
             TrainConfig(algo, "racetrack", tmp_path / f"{name}-{s}", termination="out-of-track",
-                        seed=s, steps=900, max_episode_steps=120, curve_points=3)
+                        seed=s, steps=900, max_episode_steps=120, curve_points=3,
+                        hp=dict(TINY_HYPERPARAMETERS[algo]))
             for s in (0, 1)
         ]  # fmt: skip
 
