@@ -21,14 +21,13 @@ is about the paper grid's at any budget.
 from __future__ import annotations
 
 import argparse
-import os
 import shutil
 import tempfile
 import time
 from pathlib import Path
 from unittest import mock
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.run.provenance import machine_line
 
 #: The schemes of the batch's runs, in turn, as a paper-grid batch has them.
@@ -71,11 +70,7 @@ def main() -> None:
     parser.add_argument("--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac"])
     args = parser.parse_args()
     print(machine_line())
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    one_torch_thread()
-    import numba
-
-    numba.set_num_threads(1)  # the compiled env step is parallel: one thread, as a worker
+    one_thread_per_process()  # the compiled env step is parallel: one thread, as a worker
     import lkbench.run.batch as batch_module
 
     root = Path(tempfile.mkdtemp(prefix="lkbench-curve-"))

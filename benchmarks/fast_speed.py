@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.run.provenance import machine_line
 
 
@@ -142,8 +142,8 @@ def main() -> None:
     )
     args = parser.parse_args()
     print(machine_line())
-    os.environ.setdefault("NUMBA_NUM_THREADS", str(args.threads))
-    one_torch_thread()
+    one_thread_per_process()
+    os.environ["NUMBA_NUM_THREADS"] = str(args.threads)  # the env step's own, measured
     import numba
 
     numba.set_num_threads(args.threads)

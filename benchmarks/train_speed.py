@@ -14,7 +14,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.agents.builtin import BUILTINS
 from lkbench.run.provenance import machine_line
 from lkbench.task.env import LaneKeepingEnv
@@ -66,7 +66,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="racetrack")
     args = parser.parse_args()
     print(machine_line())
-    one_torch_thread()
+    one_thread_per_process()
     print(f"training steps/s after 500 warm-up steps, {args.steps} timed steps, 1 torch thread")
     print(f"{'algorithm':<10}{'lkbench ' + args.scenario:>22}{'trivial env':>14}{'ratio':>8}")
     for algo in ("dqn", "ddac"):

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.run.provenance import machine_line
 
 SCENARIO = "racetrack"
@@ -107,7 +107,7 @@ def main() -> None:
     parser.add_argument("--algos", nargs="*", default=["ddac", "td3", "sac"])
     args = parser.parse_args()
     print(machine_line())
-    one_torch_thread()
+    one_thread_per_process()
     from lkbench.agents.builtin import BUILTINS
     from lkbench.fast.nets import denormals_flushed
     from lkbench.task.env import LaneKeepingEnv

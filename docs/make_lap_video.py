@@ -13,14 +13,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.run.evaluation import EVAL_SEED_BASE, run_episode
 from lkbench.run.train import load_run
 from lkbench.task.render import write_video
 
 
 def main(run_dir: str, out: str, scenario: str | None = None) -> None:
-    one_torch_thread()
+    one_thread_per_process()
     _cfg, agent, env = load_run(Path(run_dir), scenario, render_mode="rgb_array")
     laps: list[int] = []
     run_episode(env, agent, EVAL_SEED_BASE, on_step=lambda step, state: laps.append(state.laps))

@@ -1,5 +1,5 @@
-"""Tests train in-process as the worker does: one torch thread (lkbench.agents)."""
+"""Tests train in-process as the worker does: one torch and one numba thread (lkbench.agents)."""
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 
-one_torch_thread()
+one_thread_per_process()

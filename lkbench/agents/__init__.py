@@ -4,19 +4,26 @@ Every agent, built-in or a user's, is reached through the contestant API
 (:mod:`lkbench.agents.contestant`; the built-ins are :mod:`lkbench.agents.builtin`); torch and
 Stable-Baselines3 are imported only when an SB3 agent is built. Importing lkbench
 changes nothing of the process: where a training process starts (``lkbench train``,
-a bench cell's worker, the benchmarks) it calls :func:`one_torch_thread`.
+a bench cell's worker, the benchmarks) it calls :func:`one_thread_per_process`.
 """
 
 import os
 import sys
 
 
-def one_torch_thread() -> None:
-    """One torch thread for this process: on 2 cores, torch's default threads make two
-    parallel trainings 6.5x slower. Call it before torch is imported where possible
-    (OMP_NUM_THREADS only counts then); if torch is already loaded, its pool is set."""
-    os.environ["OMP_NUM_THREADS"] = "1"
-    os.environ["MKL_NUM_THREADS"] = "1"
+def one_thread_per_process() -> None:
+    """One compute thread for this process, torch's and numba's: on 2 cores, torch's
+    default threads make two parallel trainings 6.5x slower, and numba's (the fast
+    path's env step is a parallel loop) leave an OpenMP team that torch's fused Adam
+    then joins: with the other core busy, each update waits a time slice for it
+    (SAC on the fast path 13x slower). Call it before torch and numba are imported
+    where possible (their environment variables only count then); a library already
+    loaded gets its pool set."""
+    for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        os.environ[variable] = "1"
     torch = sys.modules.get("torch")
     if torch is not None:
         torch.set_num_threads(1)
+    numba = sys.modules.get("numba")
+    if numba is not None:
+        numba.set_num_threads(1)

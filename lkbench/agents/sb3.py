@@ -14,7 +14,7 @@
   CPU they train about 3x faster than the [400, 300] of the DDPG paper.
 - ``td3``, ``sac``: modern references on the same continuous actions.
 
-One torch thread per training process: see :func:`lkbench.agents.one_torch_thread`.
+One torch thread per training process: see :func:`lkbench.agents.one_thread_per_process`.
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from lkbench.agents import one_torch_thread
+from lkbench.agents import one_thread_per_process
 from lkbench.bench.cells import (
     CELL,
     EVAL,
@@ -67,7 +67,7 @@ def _finish(cell_dir: Path, record: dict[str, Any]) -> dict[str, Any]:
 def run_cell(cell_dir: Path) -> dict[str, Any]:
     """Train and evaluate the cell described by ``cell_dir/cell.json`` (a reference
     cell: evaluate its scripted driver); return its record."""
-    one_torch_thread()  # before torch loads (train imports it)
+    one_thread_per_process()  # before torch loads (train imports it)
     resume = has_checkpoint(run_dir(cell_dir).path)
     cell = _prepare(cell_dir, resumable=resume)
     if is_reference(cell):
@@ -85,7 +85,7 @@ def run_cell(cell_dir: Path) -> dict[str, Any]:
 def run_batch(cell_dirs: list[Path]) -> list[dict[str, Any]]:
     """Train fast-path cells that share everything but seed and scheme as one batch
     (:func:`lkbench.run.batch.train_batch`), then evaluate and record each."""
-    one_torch_thread()
+    one_thread_per_process()
     from lkbench.run.batch import train_batch
     from lkbench.run.batch_state import checkpoint_path
 

@@ -187,9 +187,9 @@ def train(
     --checkpoint-every seconds, so a killed run loses at most that much."""
     import dataclasses
 
-    from lkbench.agents import one_torch_thread
+    from lkbench.agents import one_thread_per_process
 
-    one_torch_thread()  # before torch loads
+    one_thread_per_process()  # before torch loads
     from lkbench.agents.base import TrainingDiverged, parse_overrides
     from lkbench.core.paths import check_creatable
     from lkbench.run.rundir import RunDir
@@ -337,9 +337,9 @@ def evaluate_run(
     """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
     deterministic actions on the fixed evaluation seeds."""
 
-    from lkbench.agents import one_torch_thread
+    from lkbench.agents import one_thread_per_process
 
-    one_torch_thread()
+    one_thread_per_process()
     if policy is not None:
         count = episodes or DEFAULT_EVAL_EPISODES
         _submit(policy, scenario, Path(results), name, trained_by, count, features, allow_dirty)

@@ -185,13 +185,17 @@ def test_importing_lkbench_changes_nothing_of_the_process():
     """Threads are set where a training process starts, not at import."""
 
     code = (
-        "import os, torch; before = torch.get_num_threads()\n"
+        "import os, numba, torch; before = torch.get_num_threads(), numba.get_num_threads()\n"
         "import lkbench, lkbench.agents.sb3, lkbench.run.train, lkbench.bench.worker\n"
+        "import lkbench.fast.kernels\n"
         "assert 'OMP_NUM_THREADS' not in os.environ, 'OMP_NUM_THREADS set at import'\n"
-        "assert torch.get_num_threads() == before, 'torch threads changed at import'\n"
-        "from lkbench.agents import one_torch_thread\n"
-        "one_torch_thread(); assert torch.get_num_threads() == 1\n"
+        "now = torch.get_num_threads(), numba.get_num_threads()\n"
+        "assert now == before, 'threads changed at import'\n"
+        "from lkbench.agents import one_thread_per_process\n"
+        "one_thread_per_process()\n"
+        "assert (torch.get_num_threads(), numba.get_num_threads()) == (1, 1)\n"
     )
-    env = {k: v for k, v in __import__("os").environ.items() if k != "OMP_NUM_THREADS"}
+    variables = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
+    env = {k: v for k, v in __import__("os").environ.items() if k not in variables}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr

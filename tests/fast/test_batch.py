@@ -232,23 +232,28 @@ class _Killed(Exception):
 @pytest.mark.slow
 @pytest.mark.parametrize("algo", ["qlearn", "dqn-noreplay", "td3", "sac"])
 def test_a_killed_batch_resumes_from_its_checkpoint_as_if_never_stopped(tmp_path, algo):
-    """A batch of two seeds, checkpointed every step, killed at step 500 of 900 and run
+    """A batch of two seeds, checkpointed every step, killed at step 250 of 400 and run
     again with resume: its episodes (but their wall times), curves and saved agents
     are the uninterrupted batch's, and config.json says where it resumed. The replay
     learners start learning at step 100, so the kill stops them mid-learning (with the
-    benchmark's 1,000 they would not have learned before it)."""
+    benchmark's 1,000 they would not have learned before it), and their replay memory
+    of 300 transitions wraps around after the resume (a small memory also keeps the
+    checkpoint, written at every step, small)."""
     from lkbench.run.batch_state import checkpoint_path
+
+    hp: dict[str, float] = dict(TINY_HYPERPARAMETERS[algo])
+    if algo in ("td3", "sac"):
+        hp["buffer_size"] = 300
 
     def configs(name: str) -> list[TrainConfig]:
         return [
             TrainConfig(algo, "racetrack", tmp_path / f"{name}-{s}", termination="out-of-track",
-                        seed=s, steps=900, max_episode_steps=120, curve_points=3,
-                        hp=dict(TINY_HYPERPARAMETERS[algo]))
+                        seed=s, steps=400, max_episode_steps=120, curve_points=3, hp=dict(hp))
             for s in (0, 1)
         ]  # fmt: skip
 
     def kill_at(step: int, _convergences) -> None:
-        if step == 500:
+        if step == 250:
             raise _Killed
 
     whole, killed = configs("whole"), configs("killed")
@@ -265,7 +270,7 @@ def test_a_killed_batch_resumes_from_its_checkpoint_as_if_never_stopped(tmp_path
     for a, b in zip(whole, killed, strict=True):
         assert without_wall_time(a.out) == without_wall_time(b.out)
         assert read_curve(RunDir(a.out).curve) == read_curve(RunDir(b.out).curve)
-        assert read_json(RunDir(b.out).config)["resumed"][0]["at_step"] == 499
+        assert read_json(RunDir(b.out).config)["resumed"][0]["at_step"] == 249
         saved = sorted(p.name for p in a.out.iterdir() if p.suffix in (".zip", ".npz"))
         assert saved
         for name in saved:

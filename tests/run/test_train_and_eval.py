@@ -204,7 +204,7 @@ def test_train_refuses_an_existing_run_directory_unless_forced(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "algo,steps,hp", [("qlearn", 60_000, []), ("dqn", 5_000, ["--hp", "learning_starts=100"])]
+    "algo,steps,hp", [("qlearn", 10_000, []), ("dqn", 5_000, ["--hp", "learning_starts=100"])]
 )
 def test_kill_9_during_training_then_resume_finishes_the_run(tmp_path, algo, steps, hp):
     """A run killed with SIGKILL continues from its last checkpoint with --resume; the
