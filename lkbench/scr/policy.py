@@ -44,6 +44,8 @@ PREFIX = "scr:"
 #: Seconds to wait for the client's identification, and for each of its answers.
 IDENTIFY_TIMEOUT_S = 30.0
 ANSWER_TIMEOUT_S = 10.0
+#: How often a silent client's process is checked: one that has exited is given up.
+POLL_S = 0.2
 
 
 class SCRClientPolicy:
@@ -123,12 +125,18 @@ class SCRClientPolicy:
                 return found.beams
 
     def _receive(self, timeout_s: float, what: str) -> str:
+        """The next datagram of the client, waiting at most ``timeout_s``; a client
+        whose process has ended is given up at once (what it sent before is read)."""
+        deadline = time.monotonic() + timeout_s
         while True:
-            self._socket.settimeout(max(timeout_s, 1e-3))
+            left = deadline - time.monotonic()
+            self._socket.settimeout(max(min(left, POLL_S), 1e-3))
             try:
                 datagram, sender = self._socket.recvfrom(65536)
             except TimeoutError:
-                raise InputError(self._silence(what)) from None
+                if left <= POLL_S or self._process.poll() is not None:
+                    raise InputError(self._silence(what)) from None
+                continue
             if self._client is None:
                 self._client = sender
             if sender == self._client:
