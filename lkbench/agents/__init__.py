@@ -10,6 +10,10 @@ a bench cell's worker, the benchmarks) it calls :func:`one_thread_per_process`.
 import os
 import sys
 
+#: The environment that gives a process (and the processes it starts) one thread of
+#: OpenMP (torch), MKL and numba.
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
+
 
 def one_thread_per_process() -> None:
     """One compute thread for this process, torch's and numba's: on 2 cores, torch's
@@ -19,8 +23,7 @@ def one_thread_per_process() -> None:
     (SAC on the fast path 13x slower). Call it before torch and numba are imported
     where possible (their environment variables only count then); a library already
     loaded gets its pool set."""
-    for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
-        os.environ[variable] = "1"
+    os.environ.update(ONE_THREAD)
     torch = sys.modules.get("torch")
     if torch is not None:
         torch.set_num_threads(1)

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 from typing import Protocol
 
+from lkbench.agents import ONE_THREAD
 from lkbench.bench.cells import LOG
 from lkbench.core.errors import InputError
 
@@ -49,8 +50,7 @@ def worker_command(job: Job) -> list[str]:
 
 
 def worker_environment() -> dict[str, str]:
-    threads = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
-    return os.environ | threads
+    return os.environ | ONE_THREAD
 
 
 def _die_with_parent(parent: int) -> None:
