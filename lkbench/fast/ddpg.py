@@ -26,7 +26,7 @@ import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
+from lkbench.fast.nets import BatchMLP, adam, copy_into, train_if_due
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
 LOW = ACTION_LOW.astype(np.float64)
@@ -80,9 +80,9 @@ class BatchTD3:
         for copy, critic in zip(self.critic_targets, self.critics, strict=True):
             copy.copy_from(critic)
         lr = params.learning_rate
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
+        self.actor_opt = adam(self.actor.parameters(), lr)
         critic_params = [p for c in self.critics for p in c.parameters()]
-        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
+        self.critic_opt = adam(critic_params, lr)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch, size = len(self.seeds), params.buffer_size
         self.memory = BatchMemory(batch, size, inputs, 3)

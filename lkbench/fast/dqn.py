@@ -28,7 +28,7 @@ import torch
 from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, clip_per_agent, train_if_due
+from lkbench.fast.nets import BatchMLP, adam, clip_per_agent, train_if_due
 from lkbench.fast.qlearn import active_tiles
 
 #: SB3's DQN clips each update's gradients to this norm.
@@ -115,9 +115,7 @@ class BatchDQN:
         self.q_net = BatchMLP(sizes, self.seeds)
         self.q_target = BatchMLP(sizes, self.seeds)
         self.q_target.copy_from(self.q_net)
-        self.optimizer = torch.optim.Adam(
-            self.q_net.parameters(), lr=params.learning_rate, fused=True
-        )
+        self.optimizer = adam(self.q_net.parameters(), params.learning_rate)
         batch = len(self.seeds)
         self.memory = BatchMemory(batch, self.buffer_size, inputs, 1)  # action tile indices
         self._current = torch.zeros(batch, inputs)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 
 import torch
 
@@ -156,6 +156,14 @@ class BatchMLP(torch.nn.Module):
             else:
                 torch._foreach_mul_(mine, 1.0 - tau)
                 torch._foreach_add_(mine, theirs, alpha=tau)
+
+
+def adam(parameters: Iterable[torch.Tensor], lr: float) -> torch.optim.Adam:
+    """SB3's optimizer (torch's Adam, its defaults) for a batch's tensors, fused: one
+    pass over each tensor, where torch's default on a CPU loops over the tensors in
+    Python (a quarter of an update). Fused Adam runs in OpenMP's thread team, so a
+    training process needs one thread (:func:`lkbench.agents.one_thread_per_process`)."""
+    return torch.optim.Adam(parameters, lr=lr, fused=True)
 
 
 def clip_per_agent(parameters: Sequence[torch.Tensor], max_norm: float) -> None:

@@ -39,7 +39,7 @@ from lkbench.fast.ddpg import (
     unscale,
 )
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, copy_into, train_if_due
+from lkbench.fast.nets import BatchMLP, adam, copy_into, train_if_due
 
 #: SB3's clamp of the policy's log standard deviation, and the squashing's epsilon.
 LOG_STD_MIN, LOG_STD_MAX, SQUASH_EPS = -20.0, 2.0, 1e-6
@@ -80,12 +80,10 @@ class BatchSAC:
         self.log_alpha = torch.nn.Parameter(torch.zeros(batch))
         self.target_entropy = -float(ACTION_DIM)
         lr = params.learning_rate
-        # fused, as the other batched learners' (one pass over each tensor; torch's
-        # default on a CPU loops over the tensors in Python, a quarter of an update)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=lr, fused=True)
+        self.actor_opt = adam(self.actor.parameters(), lr)
         critic_params = [q for c in self.critics for q in c.parameters()]
-        self.critic_opt = torch.optim.Adam(critic_params, lr=lr, fused=True)
-        self.alpha_opt = torch.optim.Adam([self.log_alpha], lr=lr, fused=True)
+        self.critic_opt = adam(critic_params, lr)
+        self.alpha_opt = adam([self.log_alpha], lr)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         self._noise = [torch.Generator().manual_seed(int(s) * 104729 + 7) for s in self.seeds]
         size = params.buffer_size
