@@ -2,7 +2,8 @@
 
 1. Env steps per second: the reference env (highway-env's racetrack through
    LaneKeepingEnv) and FastVecEnv batches of 1 to 256 envs, random actions, ended
-   envs reset (one numba thread unless --threads).
+   envs reset (one numba thread unless --threads; training always runs with one,
+   as a bench worker does).
 2. Training steps per second per seed: ``train()`` (the reference path: the numpy
    Q-learner, SB3's agents) against ``train_batch()`` of --batch seeds on the fast
    path, the same algorithm, scenario and budgets: whole runs of 2 x --steps, and the
@@ -152,6 +153,7 @@ def main() -> None:
     base = rows[0][1]
     for name, rate in rows:
         print(f"  {name:<16} {rate:>12,.0f}   x{rate / base:,.1f}")
+    numba.set_num_threads(1)  # training as a bench worker trains (one_thread_per_process)
     print(
         f"training steps per second per seed, fast batch of {args.batch}: whole runs of"
         f" {2 * args.steps:,} steps | marginal, {args.steps:,} -> {2 * args.steps:,} steps:"
