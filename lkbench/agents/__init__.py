@@ -20,9 +20,9 @@ def one_thread_per_process() -> None:
     default threads make two parallel trainings 6.5x slower, and numba's (the fast
     path's env step is a parallel loop) leave an OpenMP team that torch's fused Adam
     then joins: with the other core busy, each update waits a time slice for it
-    (SAC on the fast path 13x slower). Call it before torch and numba are imported
-    where possible (their environment variables only count then); a library already
-    loaded gets its pool set."""
+    (SAC on the fast path 2-13x slower: benchmarks/thread_trap.py). Call it before
+    torch and numba are imported where possible (their environment variables only
+    count then); a library already loaded gets its pool set."""
     os.environ.update(ONE_THREAD)
     torch = sys.modules.get("torch")
     if torch is not None:
