@@ -26,6 +26,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from lkbench.agents import ONE_THREAD
+
 
 def _spin() -> None:
     """A busy core, as a second bench worker's."""
@@ -36,12 +38,8 @@ def _spin() -> None:
 def batch_seconds(algo: str, batch: int, steps: int, out: Path) -> float:
     """Wall time of one fast-path batch of ``batch`` seeds (learning from step 50),
     after a short batch that pays compilation and imports."""
-    import torch
-
     from lkbench.run.batch import train_batch
     from lkbench.run.train import TrainConfig
-
-    torch.set_num_threads(1)
 
     def configs(budget: int, name: str) -> list[TrainConfig]:
         return [
@@ -58,7 +56,7 @@ def batch_seconds(algo: str, batch: int, steps: int, out: Path) -> float:
 
 def child_seconds(threads: int, args: argparse.Namespace, out: Path) -> float:
     """One measurement in a fresh process with ``threads`` numba threads."""
-    env = os.environ | {"NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1"}
+    env = os.environ | ONE_THREAD | {"NUMBA_NUM_THREADS": str(threads)}
     command = [sys.executable, __file__, "--child", "--algo", args.algo, "--batch",
                str(args.batch), "--steps", str(args.steps), "--out", str(out)]  # fmt: skip
     done = subprocess.run(command, env=env, capture_output=True, text=True, check=True)
