@@ -333,6 +333,15 @@ def evaluate_run(
     ] = False,
     grip: GripOption = None,
     noise: NoiseOption = None,
+    path: Annotated[
+        str | None,
+        typer.Option(
+            help="Drive the run on this path (reference: highway-env or SUMO; fast: "
+            "lkbench.fast) instead of the one it trained on, written to RUN/eval-on-PATH/: "
+            "whether two paths' results part in training or in the evaluation's traffic "
+            "(docs/fast-path.md)."
+        ),
+    ] = None,
 ) -> None:
     """Evaluate a trained agent (a run directory) or a submitted policy (--policy) with
     deterministic actions on the fixed evaluation seeds."""
@@ -360,17 +369,23 @@ def evaluate_run(
             "grip_band": parse_band(grip),
             "noise_band": parse_band(noise, "--noise"),
         }
+    other_path = _other_path(run, path)
     if scenario is not None and is_track_set(scenario):
         if video is not None:
             fail("--video: a track set is evaluated without videos (give one track)")
+        if other_path is not None:
+            fail("--path: generated tracks have no opponents, so both paths drive them alike")
         _evaluate_on_tracks(run, scenario, episodes or 1, out, bands)
         return
     episodes = episodes or DEFAULT_EVAL_EPISODES
     with user_errors():
         if video is not None:
             ensure_writable(Path(video) / "episode-0.mp4")
-        cfg, agent, env = load_run(run.path, scenario, "rgb_array" if video else None, **bands)
-    target = EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name)
+        render = "rgb_array" if video else None
+        cfg, agent, env = load_run(run.path, scenario, render, **bands, path=other_path)
+    target = (
+        EvalDir(Path(out)) if out else run.evaluation(scenario and env.scenario.name, other_path)
+    )
     with user_errors(), step_bar(f"evaluating {run.path}", episodes * env.max_steps) as hook:
         ensure_writable(target.result)
         result = evaluate(
@@ -379,6 +394,18 @@ def evaluate_run(
         )  # fmt: skip
     env.close()
     console.print(f"{cfg['algo']} {_means(result)} -> {target.result}", soft_wrap=True)
+
+
+def _other_path(run: RunDir, path: str | None) -> str | None:
+    """``--path``, checked, when it is not the path the run trained on (else None)."""
+    from lkbench.bench.suites import PATHS
+    from lkbench.core.jsonio import read_json
+
+    if path is None:
+        return None
+    if path not in PATHS:
+        fail(f"--path: choose one of {', '.join(PATHS)}, not {path!r}")
+    return None if path == read_json(run.config).get("path", "reference") else path
 
 
 def _evaluate_on_tracks(

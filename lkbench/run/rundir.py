@@ -138,10 +138,12 @@ class RunDir:
     def finished(self) -> bool:
         return self.summary.is_file()
 
-    def evaluation(self, scenario: str | None = None) -> EvalDir:
+    def evaluation(self, scenario: str | None = None, path: str | None = None) -> EvalDir:
         """Where ``lkbench eval`` writes: the run directory itself, or ``eval-<name>/``
-        for an evaluation on another scenario."""
-        return EvalDir(self.path if scenario is None else self.path / f"eval-{scenario}")
+        for an evaluation on another scenario, ``eval-on-<path>/`` (``eval-<name>-on-
+        <path>/``) for one on the other path: neither replaces the run's own."""
+        parts = [part for part in (scenario, path and f"on-{path}") if part]
+        return EvalDir(self.path / "-".join(["eval", *parts]) if parts else self.path)
 
     def make_room(self, force: bool, resume: bool) -> None:
         """Get the directory ready for ``train``: a run directory never mixes two runs.

@@ -460,13 +460,15 @@ def load_run(
     own_step_limit: bool = False,
     grip_band: tuple[float, float] | None = None,
     noise_band: tuple[float, float] | None = None,
+    path: str | None = None,
 ) -> tuple[dict[str, Any], Any, LaneKeepingEnv]:
     """A finished run's config, its trained agent, and the env it drives: the run's own
     scenario, or ``scenario`` (with the run's feature set), under the run's scheme or
     ``termination``, with the run's step limit or (``own_step_limit``) the scenario's,
     and the scenario's grip and sensors or ``grip_band`` and ``noise_band`` (never the
-    bands it trained on: every evaluation drives the same conditions unless told); the
-    caller closes the env."""
+    bands it trained on: every evaluation drives the same conditions unless told), on
+    the path it trained on or ``path`` (an agent of either path drives either: the
+    cross-check of docs/fast-path.md); the caller closes the env."""
     cfg = read_json(RunDir(run_dir).config)
     check_sensor_convention(cfg, run_dir)
     contestant = resolve(recorded_spec(cfg))
@@ -475,6 +477,7 @@ def load_run(
         "termination": termination or cfg["termination"],
         "grip_band": grip_band,
         "noise_band": noise_band,
+        "path": path or cfg.get("path", "reference"),
     }
     if own_step_limit:
         driven["max_episode_steps"] = None
