@@ -11,8 +11,14 @@ envs are the same bit for bit, so the two columns differ only through the traffi
 score what the reference path's own agents score, the gap is the evaluation's
 traffic; when they keep their fast-path score, it was learned.
 
-    python benchmarks/cross_evaluation.py RESULTS/SUITE [--algo A] [--scenario S]
-        [--markdown FILE]
+With ``--against RESULTS/TWIN`` (the twin suite on the other path: its committed
+records are enough), each algorithm and scenario also gets the leaderboard's
+statistics (IQM and its 95% stratified-bootstrap interval, probability of
+improvement) of three samples: this suite's agents on their own path, the same agents
+on the other path, and the twin's own agents.
+
+    python benchmarks/cross_evaluation.py RESULTS/SUITE [--against RESULTS/TWIN]
+        [--algo A] [--scenario S] [--markdown FILE]
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from pathlib import Path
 from lkbench.agents import one_thread_per_process
 from lkbench.bench.cells import run_dir
 from lkbench.core.jsonio import read_json
+from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
 from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.train import load_run
 
@@ -58,9 +65,47 @@ def cross(cell_dir: Path) -> dict | None:
     }
 
 
+def twin_values(twin_dir: Path, algo: str, scenario: str, measure: str) -> list[float]:
+    """The twin suite's own evaluations of one algorithm on one scenario."""
+    records = (read_json(p) for p in sorted(twin_dir.glob("*/record.json")))
+    return [
+        r["eval"]["mean"][measure]
+        for r in records
+        if r["cell"].get("algo") == algo and r["cell"].get("scenario") == scenario
+    ]
+
+
+def interval(values: list[float], scale: float) -> str:
+    point, low, high = stratified_bootstrap_ci([[v * scale for v in values]])
+    return f"{point:.1f} [{low:.1f}, {high:.1f}]"
+
+
+def statistics_lines(rows: list[dict], twin_dir: Path) -> list[str]:
+    """Per algorithm, scenario and measure: IQM [95% CI] of the agents on their own
+    path, on the other, and of the twin's agents; P(other path > twin)."""
+    header = ["algorithm", "scenario", "measure", "own path", "other path", "twin's agents",
+              "P(other path > twin)"]  # fmt: skip
+    lines = ["", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for algo, scenario in sorted({(r["cell"]["algo"], r["cell"]["scenario"]) for r in rows}):
+        mine = [r for r in rows if (r["cell"]["algo"], r["cell"]["scenario"]) == (algo, scenario)]
+        for m in MEASURES:
+            scale = 100.0 if m == "off_track_share" else 1.0
+            own, other = [r["own"][m] for r in mine], [r["other"][m] for r in mine]
+            twin = twin_values(twin_dir, algo, scenario, m)
+            if not twin:
+                continue
+            p = probability_of_improvement([other], [twin])
+            lines.append(
+                f"| {algo} | {scenario} | {m} | {interval(own, scale)} | "
+                f"{interval(other, scale)} | {interval(twin, scale)} | {p:.2f} |"
+            )
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("suite_dir", type=Path, help="RESULTS/SUITE, models on disk")
+    parser.add_argument("--against", type=Path, help="RESULTS/TWIN: the other path's suite")
     parser.add_argument("--algo", help="only this algorithm's cells")
     parser.add_argument("--scenario", help="only this scenario's cells")
     parser.add_argument("--markdown", type=Path, help="also write the table here")
@@ -91,6 +136,8 @@ def main() -> None:
         own_mean = statistics.fmean(r["own"][m] for r in rows)
         other_mean = statistics.fmean(r["other"][m] for r in rows)
         lines.append(f"\nmean {m}: own path {own_mean:.3f}, other path {other_mean:.3f}")
+    if args.against is not None:
+        lines += statistics_lines(rows, args.against)
     text = "\n".join(lines)
     print(f"\n{rows[0]['cell']['path']} path's agents, driven on the {rows[0]['other_path']} path:")
     print(text)
