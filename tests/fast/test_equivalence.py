@@ -3,7 +3,9 @@
 Without opponents the two compute the same numbers operation for operation: every
 SCR state, observation, reward and end of an episode is equal, bit for bit. With
 opponents they differ by design (IDM followers that keep their lane against
-highway-env's IDM with lane changes and SUMO's Krauss): docs/fast-path.md.
+highway-env's IDM with lane changes and SUMO's Krauss): docs/fast-path.md. An agent
+that does not sense the opponents meets the difference only where a contact moves
+its car, which only highway-env's collision response does.
 """
 
 from __future__ import annotations
@@ -135,3 +137,51 @@ def test_a_grip_band_draws_the_same_grips_and_drives_the_same(name):
     assert grips[0] == grips[1] and len(set(grips[0])) == 3
     assert all(0.6 <= g <= 0.8 for g in grips[0])
     _assert_same(*runs)
+
+
+class _LaneOnly:
+    """SCR's SimpleDriver steering at 70 km/h, from the lane alone: like the
+    benchmark's agents (feature set ``lane``), it never senses the opponents."""
+
+    def act(self, obs, state) -> np.ndarray:
+        steer = float(np.clip((state.angle - 0.5 * state.trackPos) / 0.366, -1.0, 1.0))
+        return np.array([steer, 0.5 if state.speedX < 70.0 else 0.0, 0.0], dtype=np.float32)
+
+
+def _first_contact(run) -> int:
+    return next(k for k, step in enumerate(run) if step[4]["scr"].damage > 0)
+
+
+def _first_apart(a, b) -> int | None:
+    return next(
+        (k for k, (x, y) in enumerate(zip(a, b, strict=False)) if not np.array_equal(x[0], y[0])),
+        None,
+    )
+
+
+def test_traffic_moves_the_ego_on_highway_env_alone():
+    """No reward or scheme reads contacts, so traffic changes a lane-only agent's
+    episode only by moving its car. SUMO moves no car at a contact and neither does the
+    fast path: with the opponents, the two paths' episodes are one episode. highway-env's
+    collision response pushes the ego: its episode parts from the same episode without
+    opponents at the first contact, which the fast path, whose episode is the one
+    without opponents, counts and does not answer (docs/fast-path.md)."""
+    seed, steps = 1_000_001, 1500
+    sumo = scenario_io.load("sumo-oval")
+    on_sumo, fast = (
+        _drive(env, _LaneOnly(), seed, steps) for env in (LaneKeepingEnv(sumo), FastEnv(sumo))
+    )
+    _first_contact(on_sumo)  # there is one
+    assert len(on_sumo) == len(fast) and _first_apart(on_sumo, fast) is None
+    assert [s[1:4] for s in on_sumo] == [s[1:4] for s in fast]
+    racetrack = scenario_io.load("racetrack")
+    pushed, alone, fast = (
+        _drive(env, _LaneOnly(), seed, steps)
+        for env in (
+            LaneKeepingEnv(racetrack),
+            LaneKeepingEnv(_alone("racetrack")),
+            FastEnv(racetrack),
+        )
+    )
+    assert _first_apart(alone, fast) is None and len(alone) == len(fast)
+    assert _first_apart(pushed, alone) in (_first_contact(pushed), _first_contact(pushed) + 1)
