@@ -66,11 +66,12 @@ def cross(cell_dir: Path) -> dict | None:
 
 
 def twin_values(twin_dir: Path, algo: str, scenario: str, measure: str) -> list[float]:
-    """The twin suite's own evaluations of one algorithm on one scenario."""
-    records = (read_json(p) for p in sorted(twin_dir.glob("*/record.json")))
+    """The twin suite's own evaluations of one algorithm on one scenario, by seed (the
+    leaderboard's order: a bootstrap's interval depends on it)."""
+    records = [read_json(p) for p in twin_dir.glob("*/record.json")]
     return [
         r["eval"]["mean"][measure]
-        for r in records
+        for r in sorted(records, key=lambda r: r["cell"].get("seed", -1))
         if r["cell"].get("algo") == algo and r["cell"].get("scenario") == scenario
     ]
 
@@ -112,8 +113,8 @@ def main() -> None:
     args = parser.parse_args()
     one_thread_per_process()  # the compiled env step is parallel: one thread, as a worker
     rows = []
-    for cell_dir in sorted(p.parent for p in args.suite_dir.glob("*/record.json")):
-        cell = read_json(cell_dir / "record.json")["cell"]
+    cells = {p.parent: read_json(p)["cell"] for p in args.suite_dir.glob("*/record.json")}
+    for cell_dir, cell in sorted(cells.items(), key=lambda item: item[1].get("seed", -1)):
         wanted = (args.algo, cell.get("algo")), (args.scenario, cell.get("scenario"))
         if any(asked not in (None, value) for asked, value in wanted):
             continue
