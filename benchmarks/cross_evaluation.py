@@ -29,7 +29,9 @@ from pathlib import Path
 
 from lkbench.agents import one_thread_per_process
 from lkbench.bench.cells import run_dir
+from lkbench.bench.results import Run, run_of
 from lkbench.core.jsonio import read_json
+from lkbench.report.claims import keeps_the_lane
 from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
 from lkbench.run.evaluation import EVAL_TERMINATION, evaluate
 from lkbench.run.train import load_run
@@ -55,8 +57,10 @@ def cross(cell_dir: Path) -> dict | None:
     _cfg, agent, env = load_run(run.path, termination=EVAL_TERMINATION, path=other)
     result = evaluate(env, agent, episodes=cell["eval_episodes"])
     env.close()
+    crossed = record | {"eval": {"mean": result["mean"], "per_episode": result["per_episode"]}}
     return {
         "cell": cell,
+        "runs": (run_of(record, cell_dir), run_of(crossed, cell_dir)),
         "own": {m: record["eval"]["mean"][m] for m in MEASURES},
         "other": {m: result["mean"][m] for m in MEASURES},
         "own_ends": causes(record["eval"]["per_episode"]),
@@ -103,6 +107,24 @@ def statistics_lines(rows: list[dict], twin_dir: Path) -> list[str]:
     return lines
 
 
+def verdict_lines(rows: list[dict], twin_dir: Path) -> list[str]:
+    """Claim d (keeps the lane) by the leaderboard's own rule, pooled over the
+    scenarios, for the agents on their own path, on the other, and the twin's."""
+    records = {p.parent: read_json(p) for p in sorted(twin_dir.glob("*/record.json"))}
+    twin = [run_of(r, d) for d, r in records.items() if "algo" in r["cell"]]  # not the drivers
+    scenarios = {r["cell"]["scenario"] for r in rows}
+    lines = ["", "| claim | own path | other path | twin's agents |", "|---|---|---|---|"]
+    for algo in sorted({r["cell"]["algo"] for r in rows}):
+        samples: list[list[Run]] = [
+            [r["runs"][k] for r in rows if r["cell"]["algo"] == algo] for k in (0, 1)
+        ]
+        samples.append([run for run in twin if run.algo == algo and run.scenario in scenarios])
+        verdicts = [keeps_the_lane(runs, algo) for runs in samples]
+        cells = [f"{v.verdict} ({v.measured})" for v in verdicts]
+        lines.append(f"| {verdicts[0].claim} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("suite_dir", type=Path, help="RESULTS/SUITE, models on disk")
@@ -138,7 +160,7 @@ def main() -> None:
         other_mean = statistics.fmean(r["other"][m] for r in rows)
         lines.append(f"\nmean {m}: own path {own_mean:.3f}, other path {other_mean:.3f}")
     if args.against is not None:
-        lines += statistics_lines(rows, args.against)
+        lines += statistics_lines(rows, args.against) + verdict_lines(rows, args.against)
     text = "\n".join(lines)
     print(f"\n{rows[0]['cell']['path']} path's agents, driven on the {rows[0]['other_path']} path:")
     print(text)
