@@ -69,15 +69,12 @@ def cross(cell_dir: Path) -> dict | None:
     }
 
 
-def twin_values(twin_dir: Path, algo: str, scenario: str, measure: str) -> list[float]:
-    """The twin suite's own evaluations of one algorithm on one scenario, by seed (the
-    leaderboard's order: a bootstrap's interval depends on it)."""
-    records = [read_json(p) for p in twin_dir.glob("*/record.json")]
-    return [
-        r["eval"]["mean"][measure]
-        for r in sorted(records, key=lambda r: r["cell"].get("seed", -1))
-        if r["cell"].get("algo") == algo and r["cell"].get("scenario") == scenario
-    ]
+def twin_runs(twin_dir: Path) -> list[Run]:
+    """The twin suite's learning cells, read once, by seed (the leaderboard's order: a
+    bootstrap's interval depends on it)."""
+    records = {p.parent: read_json(p) for p in twin_dir.glob("*/record.json")}
+    runs = [run_of(r, d) for d, r in records.items() if "algo" in r["cell"]]  # not the drivers
+    return sorted(runs, key=lambda run: run.seed)
 
 
 def interval(values: list[float], scale: float) -> str:
@@ -85,7 +82,7 @@ def interval(values: list[float], scale: float) -> str:
     return f"{point:.1f} [{low:.1f}, {high:.1f}]"
 
 
-def statistics_lines(rows: list[dict], twin_dir: Path) -> list[str]:
+def statistics_lines(rows: list[dict], twin: list[Run]) -> list[str]:
     """Per algorithm, scenario and measure: IQM [95% CI] of the agents on their own
     path, on the other, and of the twin's agents; P(other path > twin)."""
     header = ["algorithm", "scenario", "measure", "own path", "other path", "twin's agents",
@@ -96,22 +93,22 @@ def statistics_lines(rows: list[dict], twin_dir: Path) -> list[str]:
         for m in MEASURES:
             scale = 100.0 if m == "off_track_share" else 1.0
             own, other = [r["own"][m] for r in mine], [r["other"][m] for r in mine]
-            twin = twin_values(twin_dir, algo, scenario, m)
-            if not twin:
+            theirs = [
+                run.evaluation[m] for run in twin if (run.algo, run.scenario) == (algo, scenario)
+            ]
+            if not theirs:
                 continue
-            p = probability_of_improvement([other], [twin])
+            p = probability_of_improvement([other], [theirs])
             lines.append(
                 f"| {algo} | {scenario} | {m} | {interval(own, scale)} | "
-                f"{interval(other, scale)} | {interval(twin, scale)} | {p:.2f} |"
+                f"{interval(other, scale)} | {interval(theirs, scale)} | {p:.2f} |"
             )
     return lines
 
 
-def verdict_lines(rows: list[dict], twin_dir: Path) -> list[str]:
+def verdict_lines(rows: list[dict], twin: list[Run]) -> list[str]:
     """Claim d (keeps the lane) by the leaderboard's own rule, pooled over the
     scenarios, for the agents on their own path, on the other, and the twin's."""
-    records = {p.parent: read_json(p) for p in sorted(twin_dir.glob("*/record.json"))}
-    twin = [run_of(r, d) for d, r in records.items() if "algo" in r["cell"]]  # not the drivers
     scenarios = {r["cell"]["scenario"] for r in rows}
     lines = ["", "| claim | own path | other path | twin's agents |", "|---|---|---|---|"]
     for algo in sorted({r["cell"]["algo"] for r in rows}):
@@ -160,7 +157,8 @@ def main() -> None:
         other_mean = statistics.fmean(r["other"][m] for r in rows)
         lines.append(f"\nmean {m}: own path {own_mean:.3f}, other path {other_mean:.3f}")
     if args.against is not None:
-        lines += statistics_lines(rows, args.against) + verdict_lines(rows, args.against)
+        twin = twin_runs(args.against)
+        lines += statistics_lines(rows, twin) + verdict_lines(rows, twin)
     text = "\n".join(lines)
     print(f"\n{rows[0]['cell']['path']} path's agents, driven on the {rows[0]['other_path']} path:")
     print(text)
