@@ -11,12 +11,15 @@
    costs (saving its model, a 3.7 MB Q-table for one; its provenance) cancel: the
    rate at which a benchmark budget, 25-130 times longer, trains. --rounds times,
    the paths taking turns going first; the median ratio and its range are printed.
+   Where torch sees a CUDA GPU, the torch learners (DQN, DDAC, TD3, SAC) are measured
+   a second time with their networks on it (``train_batch(device="cuda")``; the envs
+   stay numba code on the CPU), as rows ``ALGO@cuda``; ``--devices`` names them.
 
 Compilation and imports are paid before the clocks start. Ratios are what to read:
 both paths run under the same load.
 
     python benchmarks/fast_speed.py [--scenario racetrack] [--steps 3000] [--batch 20]
-        [--rounds 3]
+        [--rounds 3] [--devices cpu cuda]
         [--algos qlearn dqn dqn-noreplay ddac td3 sac]
 """
 
@@ -33,6 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from lkbench.agents import one_thread_per_process
+from lkbench.core.errors import InputError
+from lkbench.fast.learners import TORCH_LEARNERS, torch_device
 from lkbench.run.provenance import machine_line
 
 
@@ -71,15 +76,16 @@ Rates = tuple[float, float]
 
 
 def training_rounds(
-    algo: str, scenario: str, steps: int, batch: int, work: Path, rounds: int
+    algo: str, scenario: str, steps: int, batch: int, work: Path, rounds: int, device: str
 ) -> list[tuple[Rates, Rates]]:
     """Steps/s of one seed on the reference path and per seed of a batch on the fast
-    path, ``rounds`` times: (whole runs of 2 x ``steps``, the marginal rate between
-    budgets ``steps`` and 2 x ``steps``). A run's fixed costs (saving its model, its
-    provenance) count in the first and cancel in the second, the rate at which a
-    longer budget trains. The paths take turns going first, so that a machine whose
-    speed drifts weighs on both (on 2026-12-23 this machine's reference TD3 trained at 246
-    and at 155 steps/s in two runs 20 minutes apart)."""
+    path (its learners on ``device``), ``rounds`` times: (whole runs of 2 x
+    ``steps``, the marginal rate between budgets ``steps`` and 2 x ``steps``). A
+    run's fixed costs (saving its model, its provenance) count in the first and
+    cancel in the second, the rate at which a longer budget trains. The paths take
+    turns going first, so that a machine whose speed drifts weighs on both (on
+    2026-12-23 this machine's reference TD3 trained at 246 and at 155 steps/s in two
+    runs 20 minutes apart)."""
     from lkbench.run.batch import train_batch
     from lkbench.run.train import TrainConfig, train
 
@@ -103,12 +109,13 @@ def training_rounds(
     def fast() -> Rates:
         return rates(
             lambda budget, name: train_batch(
-                [config(s, f"fast-{name}-{s}", budget) for s in range(batch)]
+                [config(s, f"fast-{name}-{s}", budget) for s in range(batch)], device=device
             ),
             batch,
         )
 
-    train_batch([config(0, "warm-fast", steps)])  # compile and import before the clocks
+    # compile, import (and start the GPU) before the clocks
+    train_batch([config(0, "warm-fast", steps)], device=device)
     measured = []
     for k in range(rounds):
         if k % 2 == 0:
@@ -118,6 +125,24 @@ def training_rounds(
             fst = fast()
             measured.append((reference(), fst))
     return measured
+
+
+def default_devices() -> list[str]:
+    """The CPU, and the first CUDA GPU when torch sees one (the project never needs it)."""
+    import torch
+
+    return ["cpu", "cuda"] if torch.cuda.is_available() else ["cpu"]
+
+
+def measured_pairs(algos: list[str], devices: list[str]) -> list[tuple[str, str]]:
+    """(algorithm, device) in the order measured: each algorithm on the CPU (always:
+    the ratios every machine reports), then on each other device its learner can use."""
+    others = [d for d in devices if d != "cpu"]
+    return [
+        (algo, device)
+        for algo in algos
+        for device in ["cpu", *(others if algo in TORCH_LEARNERS else [])]
+    ]
 
 
 def ratio_text(ratios: list[float]) -> str:
@@ -141,9 +166,23 @@ def main() -> None:
     parser.add_argument(
         "--algos", nargs="*", default=["qlearn", "dqn", "dqn-noreplay", "ddac", "td3", "sac"]
     )
+    parser.add_argument(
+        "--devices",
+        nargs="*",
+        default=None,
+        help="where the fast path's torch learners compute (default: cpu, and cuda when "
+        "torch sees a GPU); the numba learners always run on the cpu",
+    )
     args = parser.parse_args()
     print(machine_line())
     one_thread_per_process()
+    devices = args.devices or default_devices()
+    for device in devices:
+        try:
+            torch_device(device)
+        except InputError as err:
+            parser.error(str(err))
+    print(f"devices of the torch learners: {', '.join(devices)}")
     os.environ["NUMBA_NUM_THREADS"] = str(args.threads)  # the env step's own, measured
     import numba
 
@@ -160,18 +199,21 @@ def main() -> None:
     )
     work = Path(tempfile.mkdtemp(prefix="lkbench-speed-"))
     try:
-        for algo in args.algos:
-            rounds = training_rounds(algo, args.scenario, args.steps, args.batch, work, args.rounds)
+        for algo, device in measured_pairs(args.algos, devices):
+            name = algo if device == "cpu" else f"{algo}@{device}"
+            rounds = training_rounds(
+                algo, args.scenario, args.steps, args.batch, work, args.rounds, device
+            )
             for k, (ref, fast) in enumerate(rounds):
                 print(
-                    f"  {algo:<13} round {k + 1}: reference {ref[0]:>7,.0f}  fast"
+                    f"  {name:<13} round {k + 1}: reference {ref[0]:>7,.0f}  fast"
                     f" {fast[0]:>8,.0f}  x{fast[0] / ref[0]:<5,.1f} | reference"
                     f" {ref[1]:>7,.0f}  fast {fast[1]:>8,.0f}  x{fast[1] / ref[1]:,.1f}"
                 )
             whole = [fast[0] / ref[0] for ref, fast in rounds]
             marginal = [fast[1] / ref[1] for ref, fast in rounds]
             print(
-                f"  {algo:<13} median over {len(rounds)} round(s): whole runs"
+                f"  {name:<13} median over {len(rounds)} round(s): whole runs"
                 f" {ratio_text(whole)} | marginal {ratio_text(marginal)}"
             )
     finally:

@@ -26,18 +26,18 @@ import torch
 
 from lkbench.agents.params import DDACParams, TD3Params
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, adam, copy_into, train_if_due
+from lkbench.fast.nets import CPU, BatchMLP, adam, copy_into, train_if_due
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW
 
 LOW = ACTION_LOW.astype(np.float64)
 HIGH = ACTION_HIGH.astype(np.float64)
 
 
-def copied(obs: np.ndarray) -> torch.Tensor:
-    """Observations as a tensor of their own: the env's buffer is overwritten by the
-    next step (``torch.as_tensor`` would share it, and every stored transition would
-    then hold the next state twice)."""
-    return torch.tensor(np.asarray(obs, dtype=np.float32))
+def copied(obs: np.ndarray, device: torch.device = CPU) -> torch.Tensor:
+    """Observations as a tensor of their own on ``device``: the env's buffer is
+    overwritten by the next step (``torch.as_tensor`` would share it, and every stored
+    transition would then hold the next state twice)."""
+    return torch.tensor(np.asarray(obs, dtype=np.float32), device=device)
 
 
 def scale(action: np.ndarray) -> np.ndarray:
@@ -54,29 +54,39 @@ def unscale(scaled: np.ndarray, low: np.ndarray = LOW, high: np.ndarray = HIGH) 
 def predicted(scaled: torch.Tensor) -> np.ndarray:
     """A deterministic actor's output as SB3's ``predict`` returns it: unscaled in
     float32, with the float32 bounds of the action space."""
-    return unscale(scaled.numpy(), ACTION_LOW, ACTION_HIGH)
+    return unscale(scaled.cpu().numpy(), ACTION_LOW, ACTION_HIGH)
 
 
 class BatchTD3:
-    """B DDAC or TD3 agents (one seed each) on B envs, as a ``BatchLearner``."""
+    """B DDAC or TD3 agents (one seed each) on B envs, as a ``BatchLearner``; their
+    networks and memories on ``device``."""
 
     def __init__(
-        self, feature_names: tuple[str, ...], params: DDACParams, seeds: Sequence[int]
+        self,
+        feature_names: tuple[str, ...],
+        params: DDACParams,
+        seeds: Sequence[int],
+        device: torch.device = CPU,
     ) -> None:
         self.params = params
         self.seeds = list(seeds)
+        self.device = device
         td3 = isinstance(params, TD3Params)
         self.policy_delay = 2 if td3 else 1
         self.target_noise, self.noise_clip = (0.2, 0.5) if td3 else (0.0, 0.0)
         self.algo = "td3" if td3 else "ddac"
         inputs, arch = len(feature_names), list(params.net_arch)
         self.feature_names = feature_names
-        self.actor = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
-        self.actor_target = BatchMLP([inputs, *arch, 3], self.seeds, out_activation="tanh")
+        actor = [inputs, *arch, 3]
+        self.actor = BatchMLP(actor, self.seeds, out_activation="tanh", device=device)
+        self.actor_target = BatchMLP(actor, self.seeds, out_activation="tanh", device=device)
         self.actor_target.copy_from(self.actor)
         critic_seeds = [[s * 7919 + 1 + k for s in self.seeds] for k in range(2 if td3 else 1)]
-        self.critics = [BatchMLP([inputs + 3, *arch, 1], seeds) for seeds in critic_seeds]
-        self.critic_targets = [BatchMLP([inputs + 3, *arch, 1], seeds) for seeds in critic_seeds]
+        critic_sizes = [inputs + 3, *arch, 1]
+        self.critics = [BatchMLP(critic_sizes, seeds, device=device) for seeds in critic_seeds]
+        self.critic_targets = [
+            BatchMLP(critic_sizes, seeds, device=device) for seeds in critic_seeds
+        ]
         for copy, critic in zip(self.critic_targets, self.critics, strict=True):
             copy.copy_from(critic)
         lr = params.learning_rate
@@ -85,16 +95,16 @@ class BatchTD3:
         self.critic_opt = adam(critic_params, lr)
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         batch, size = len(self.seeds), params.buffer_size
-        self.memory = BatchMemory(batch, size, inputs, 3)
+        self.memory = BatchMemory(batch, size, inputs, 3, device)
         self._updates = 0
-        self._current = torch.zeros(batch, inputs)
+        self._current = torch.zeros(batch, inputs, device=device)
         self._noise = np.zeros((batch, 3))
         self._sigma = np.asarray(params.noise_sigma, dtype=np.float64)
         self._scaled = np.zeros((batch, 3))
         self._step = 0
 
     def begin(self, obs: np.ndarray) -> None:
-        self._current = copied(obs)
+        self._current = copied(obs, self.device)
 
     def _ou(self) -> np.ndarray:
         """Every agent's next Ornstein-Uhlenbeck noise (SB3's, dt = 1)."""
@@ -108,7 +118,7 @@ class BatchTD3:
             raw = np.stack([rng.uniform(LOW, HIGH) for rng in self._rngs])
         else:
             with torch.no_grad():
-                out = self.actor(self._current.unsqueeze(1)).squeeze(1).numpy()
+                out = self.actor(self._current.unsqueeze(1)).squeeze(1).cpu().numpy()
             raw = unscale(out.astype(np.float64))
         self._scaled = np.clip(scale(raw) + self._ou(), -1.0, 1.0)
         return unscale(self._scaled)
@@ -116,7 +126,7 @@ class BatchTD3:
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
-        next_input = copied(obs)
+        next_input = copied(obs, self.device)
         self.memory.add(self._current, self._scaled, reward, terminated, next_input)
         self._current = next_input
         for b in np.flatnonzero(terminated | truncated):
@@ -133,7 +143,9 @@ class BatchTD3:
             noise = torch.zeros_like(act)
             if self.target_noise > 0:  # TD3's target smoothing, each agent's own draws
                 draws = np.stack([rng.normal(size=act.shape[1:]) for rng in self._rngs])
-                noise = torch.as_tensor(draws * self.target_noise, dtype=torch.float32)
+                noise = torch.as_tensor(
+                    draws * self.target_noise, dtype=torch.float32, device=self.device
+                )
                 noise = noise.clamp(-self.noise_clip, self.noise_clip)
             next_act = (self.actor_target(nxt) + noise).clamp(-1.0, 1.0)
             next_in = torch.cat([nxt, next_act], dim=2)
@@ -163,7 +175,7 @@ class BatchTD3:
         self.actor_target.copy_from(self.actor, self.params.tau)
 
     def restart(self, b: int, obs: np.ndarray) -> None:
-        self._current[b] = copied(obs)
+        self._current[b] = copied(obs, self.device)
 
     def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
         actor = self.actor.agent_network(b)

@@ -28,7 +28,7 @@ import torch
 from lkbench.agents.params import DQNNoReplayParams, DQNParams
 from lkbench.agents.tiles import ActionTiles, StateTiles
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, adam, clip_per_agent, train_if_due
+from lkbench.fast.nets import CPU, BatchMLP, adam, clip_per_agent, train_if_due
 from lkbench.fast.qlearn import active_tiles
 
 #: SB3's DQN clips each update's gradients to this norm.
@@ -81,16 +81,19 @@ class EpsilonGreedy:
 
 
 class BatchDQN:
-    """B DQN agents (one seed each) on B envs, as a ``BatchLearner``."""
+    """B DQN agents (one seed each) on B envs, as a ``BatchLearner``; their networks
+    and memories on ``device``."""
 
     def __init__(
         self,
         feature_names: tuple[str, ...],
         params: DQNParams | DQNNoReplayParams,
         seeds: Sequence[int],
+        device: torch.device = CPU,
     ) -> None:
         self.params = params
         self.seeds = list(seeds)
+        self.device = device
         self.replay = isinstance(params, DQNParams)
         self.buffer_size = params.buffer_size if isinstance(params, DQNParams) else 1
         self.batch_size = params.batch_size if isinstance(params, DQNParams) else 1
@@ -112,24 +115,27 @@ class BatchDQN:
         self._coding = self._states.arrays() if self._states is not None else ()
         inputs = params.table_size if self._states is not None else len(feature_names)
         sizes = [inputs, *params.net_arch, self.actions.n]
-        self.q_net = BatchMLP(sizes, self.seeds)
-        self.q_target = BatchMLP(sizes, self.seeds)
+        self.q_net = BatchMLP(sizes, self.seeds, device=device)
+        self.q_target = BatchMLP(sizes, self.seeds, device=device)
         self.q_target.copy_from(self.q_net)
         self.optimizer = adam(self.q_net.parameters(), params.learning_rate)
         batch = len(self.seeds)
-        self.memory = BatchMemory(batch, self.buffer_size, inputs, 1)  # action tile indices
-        self._current = torch.zeros(batch, inputs)
+        # action tile indices
+        self.memory = BatchMemory(batch, self.buffer_size, inputs, 1, device)
+        self._current = torch.zeros(batch, inputs, device=device)
         self._step = 0
 
     # --- inputs ------------------------------------------------------------------------
 
-    def encode(self, obs: np.ndarray) -> torch.Tensor:
-        """The network's input of observations: the features, or the binary tiles."""
+    def encode(self, obs: np.ndarray, device: torch.device | None = None) -> torch.Tensor:
+        """The network's input of observations: the features, or the binary tiles; on
+        ``device`` (None: the learner's)."""
+        device = self.device if device is None else device
         if self._states is None:  # a copy: the env's buffer is overwritten by its next step
-            return torch.tensor(np.asarray(obs, dtype=np.float32))
+            return torch.tensor(np.asarray(obs, dtype=np.float32), device=device)
         index = active_tiles(obs, self._coding, self.params.tilings)
-        out = torch.zeros(obs.shape[0], self.params.table_size)
-        out.scatter_(1, torch.as_tensor(index), 1.0)
+        out = torch.zeros(obs.shape[0], self.params.table_size, device=device)
+        out.scatter_(1, torch.as_tensor(index, device=device), 1.0)
         return out
 
     # --- the BatchLearner interface --------------------------------------------------
@@ -143,7 +149,8 @@ class BatchDQN:
 
     def _greedy(self) -> np.ndarray:
         with torch.no_grad():
-            return self.q_net(self._current.unsqueeze(1)).squeeze(1).argmax(dim=1).numpy()
+            q = self.q_net(self._current.unsqueeze(1)).squeeze(1)
+            return q.argmax(dim=1).cpu().numpy()
 
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
@@ -177,7 +184,7 @@ class BatchDQN:
 
     def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
         q_net = self.q_net.agent_network(b)
-        return lambda obs: self.explore.table[q_net(self.encode(obs)).argmax(dim=1).numpy()]
+        return lambda obs: self.explore.table[q_net(self.encode(obs, CPU)).argmax(dim=1).numpy()]
 
     def agent(self, b: int, env: gym.Env) -> Any:
         """Agent b as an SB3 DQN on ``env`` (the reference path's agent: saved as
@@ -229,6 +236,6 @@ def sb3_dqn(params: Any, env: gym.Env, seed: int, online: Layers, target: Layers
         linears = [m for m in net.q_net if isinstance(m, torch.nn.Linear)]
         with torch.no_grad():
             for linear, (w, bias) in zip(linears, layers, strict=True):
-                linear.weight.copy_(torch.as_tensor(w).T)
-                linear.bias.copy_(torch.as_tensor(bias))
+                linear.weight.copy_(torch.as_tensor(w, device=CPU).T)
+                linear.bias.copy_(torch.as_tensor(bias, device=CPU))
     return SB3Agent(model, env, actions, states)

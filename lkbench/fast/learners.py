@@ -9,12 +9,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from importlib import import_module
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 
 from lkbench.core.errors import InputError
+
+if TYPE_CHECKING:
+    import torch
 
 
 class BatchLearner(Protocol):
@@ -55,10 +58,20 @@ BATCH_LEARNERS = {
 }
 
 
+#: The learners whose networks are torch's, and so can compute on a GPU; the others
+#: are numba code on the CPU (the Q-table, the sparse learner of DQN without replay).
+TORCH_LEARNERS = ("dqn", "ddac", "td3", "sac")
+
+
 def batch_learner(
-    algo: str, feature_names: tuple[str, ...], params: Any, seeds: Sequence[int]
+    algo: str,
+    feature_names: tuple[str, ...],
+    params: Any,
+    seeds: Sequence[int],
+    device: str = "cpu",
 ) -> BatchLearner:
-    """The batched learner of an algorithm, for agents of these seeds."""
+    """The batched learner of an algorithm, for agents of these seeds, its networks on
+    ``device`` (a torch device name: ``cpu``, ``cuda``, ``cuda:1``...)."""
     target = BATCH_LEARNERS.get(algo)
     if target is None:
         raise InputError(
@@ -66,4 +79,33 @@ def batch_learner(
             f"{', '.join(BATCH_LEARNERS)}); run it on the reference path"
         )
     module, name = target.split(":")
-    return getattr(import_module(module), name)(feature_names, params, seeds)
+    learner = getattr(import_module(module), name)
+    if algo not in TORCH_LEARNERS:
+        if torch_device(device).type != "cpu":
+            raise InputError(
+                f"device {device}: {algo}'s batched learner runs on the CPU (numba); "
+                f"a GPU serves {', '.join(TORCH_LEARNERS)}"
+            )
+        return learner(feature_names, params, seeds)
+    return learner(feature_names, params, seeds, torch_device(device))
+
+
+def torch_device(name: str) -> torch.device:
+    """The torch device ``name`` names, checked to be on this machine (an InputError
+    otherwise: a GPU is never needed, so asking for a missing one is the user's
+    mistake)."""
+    import torch
+
+    try:
+        device = torch.device(name)
+    except RuntimeError as err:
+        raise InputError(f"device {name!r}: {err}") from None
+    if device.type == "cpu":
+        return device
+    if device.type != "cuda":
+        raise InputError(f"device {name}: the fast path computes on cpu or cuda")
+    if not torch.cuda.is_available():
+        raise InputError(f"device {name}: this machine has no CUDA GPU torch can use")
+    if (device.index or 0) >= torch.cuda.device_count():
+        raise InputError(f"device {name}: this machine has {torch.cuda.device_count()} CUDA GPU(s)")
+    return device

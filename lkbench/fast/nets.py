@@ -18,6 +18,10 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 
 import torch
 
+#: Where the batched learners compute unless told otherwise, and where an agent's
+#: exported network always lives (SB3's models are loaded on the CPU).
+CPU = torch.device("cpu")
+
 
 class BatchMLP(torch.nn.Module):
     """B MLPs of the same shape: ReLU between layers, ``out_activation`` at the end."""
@@ -27,14 +31,17 @@ class BatchMLP(torch.nn.Module):
         sizes: Sequence[int],
         seeds: Sequence[int],
         out_activation: str | None = None,
+        device: torch.device = CPU,
     ) -> None:
+        """Initialised on the CPU from each agent's seed (the same numbers on every
+        device), then moved to ``device``."""
         super().__init__()
         self.weights = torch.nn.ParameterList()
         self.biases = torch.nn.ParameterList()
         batch = len(seeds)
         layers = list(itertools.pairwise(sizes))
-        weights = [torch.empty(batch, fan_in, fan_out) for fan_in, fan_out in layers]
-        biases = [torch.empty(batch, fan_out) for _, fan_out in layers]
+        weights = [torch.empty(batch, fan_in, fan_out, device=CPU) for fan_in, fan_out in layers]
+        biases = [torch.empty(batch, fan_out, device=CPU) for _, fan_out in layers]
         for b, seed in enumerate(seeds):
             generator = torch.Generator().manual_seed(int(seed))
             for (fan_in, _), w, bias in zip(layers, weights, biases, strict=True):
@@ -42,8 +49,8 @@ class BatchMLP(torch.nn.Module):
                 w[b].uniform_(-bound, bound, generator=generator)
                 bias[b].uniform_(-bound, bound, generator=generator)
         for w, bias in zip(weights, biases, strict=True):
-            self.weights.append(torch.nn.Parameter(w))
-            self.biases.append(torch.nn.Parameter(bias))
+            self.weights.append(torch.nn.Parameter(w.to(device)))
+            self.biases.append(torch.nn.Parameter(bias.to(device)))
         self.out_activation = out_activation
         # the same Parameters as plain lists: iterating a ParameterList goes through
         # its __getitem__ in Python, 4% of a TD3 batch's training time
@@ -117,16 +124,16 @@ class BatchMLP(torch.nn.Module):
         """Agent b's network as it stands, on its own (N x in -> N x out, no gradient;
         ``outputs``: only these of the last layer's, as SAC's mean head): an
         evaluation's forward pass. Its layers are copies taken once, laid out as
-        ``nn.Linear`` holds them (out x in) and applied as it applies them, so that the
-        float32 bits are those of the SB3 model the agent exports, one observation
-        at a time (slicing the batch's tensors at every step would also cost three
-        times as much)."""
+        ``nn.Linear`` holds them (out x in) on the CPU, where the exported SB3 model
+        lives, and applied as it applies them, so that the float32 bits are that
+        model's, one observation at a time (slicing the batch's tensors at every step
+        would also cost three times as much)."""
         last = len(self.weights) - 1
         with torch.no_grad():
             layers = [
-                (w[b].T[outputs].contiguous(), bias[b][outputs].clone())
+                (w[b].T[outputs].contiguous().to(CPU), bias[b][outputs].clone().to(CPU))
                 if k == last and outputs is not None
-                else (w[b].T.contiguous(), bias[b].clone())
+                else (w[b].T.contiguous().to(CPU), bias[b].clone().to(CPU))
                 for k, (w, bias) in enumerate(zip(self.weights, self.biases, strict=True))
             ]
         tanh = self.out_activation == "tanh"

@@ -39,7 +39,7 @@ from lkbench.fast.ddpg import (
     unscale,
 )
 from lkbench.fast.memory import BatchMemory
-from lkbench.fast.nets import BatchMLP, adam, copy_into, train_if_due
+from lkbench.fast.nets import CPU, BatchMLP, adam, copy_into, train_if_due
 
 #: SB3's clamp of the policy's log standard deviation, and the squashing's epsilon.
 LOG_STD_MIN, LOG_STD_MAX, SQUASH_EPS = -20.0, 2.0, 1e-6
@@ -60,24 +60,31 @@ class PolicySample(NamedTuple):
 
 
 class BatchSAC:
-    """B SAC agents (one seed each) on B envs, as a ``BatchLearner``."""
+    """B SAC agents (one seed each) on B envs, as a ``BatchLearner``; their networks
+    and memories on ``device``."""
 
     def __init__(
-        self, feature_names: tuple[str, ...], params: SACParams, seeds: Sequence[int]
+        self,
+        feature_names: tuple[str, ...],
+        params: SACParams,
+        seeds: Sequence[int],
+        device: torch.device = CPU,
     ) -> None:
         self.params = params
         self.seeds = list(seeds)
+        self.device = device
         self.feature_names = feature_names
         inputs, arch = len(feature_names), list(params.net_arch)
         # one network for mu and log std (SB3: a shared latent, two heads)
-        self.actor = BatchMLP([inputs, *arch, 2 * ACTION_DIM], self.seeds)
+        self.actor = BatchMLP([inputs, *arch, 2 * ACTION_DIM], self.seeds, device=device)
         critic_seeds = [[s * 7919 + 1 + k for s in self.seeds] for k in range(2)]
-        self.critics = [BatchMLP([inputs + ACTION_DIM, *arch, 1], s) for s in critic_seeds]
-        self.critic_targets = [BatchMLP([inputs + ACTION_DIM, *arch, 1], s) for s in critic_seeds]
+        critic_sizes = [inputs + ACTION_DIM, *arch, 1]
+        self.critics = [BatchMLP(critic_sizes, s, device=device) for s in critic_seeds]
+        self.critic_targets = [BatchMLP(critic_sizes, s, device=device) for s in critic_seeds]
         for copy, critic in zip(self.critic_targets, self.critics, strict=True):
             copy.copy_from(critic)
         batch = len(self.seeds)
-        self.log_alpha = torch.nn.Parameter(torch.zeros(batch))
+        self.log_alpha = torch.nn.Parameter(torch.zeros(batch, device=device))
         self.target_entropy = -float(ACTION_DIM)
         lr = params.learning_rate
         self.actor_opt = adam(self.actor.parameters(), lr)
@@ -87,13 +94,13 @@ class BatchSAC:
         self._rngs = [np.random.default_rng(seed) for seed in self.seeds]
         self._noise = [torch.Generator().manual_seed(int(s) * 104729 + 7) for s in self.seeds]
         size = params.buffer_size
-        self.memory = BatchMemory(batch, size, inputs, ACTION_DIM)
+        self.memory = BatchMemory(batch, size, inputs, ACTION_DIM, device)
         self._step = 0
-        self._current = torch.zeros(batch, inputs)
+        self._current = torch.zeros(batch, inputs, device=device)
         self._scaled = np.zeros((batch, ACTION_DIM))
 
     def begin(self, obs: np.ndarray) -> None:
-        self._current = copied(obs)
+        self._current = copied(obs, self.device)
 
     def _policy(self, obs: torch.Tensor) -> PolicySample:
         """Sampled squashed actions (B x N x 3, in [-1, 1]), their log-probabilities and
@@ -101,7 +108,9 @@ class BatchSAC:
         kept = self.actor.forward_kept(obs)
         mu, log_std = kept[-1][..., :ACTION_DIM], kept[-1][..., ACTION_DIM:]
         std = log_std.clamp(LOG_STD_MIN, LOG_STD_MAX).exp()
-        eps = torch.stack([torch.randn(mu.shape[1:], generator=g) for g in self._noise])
+        # each agent's own CPU generator: the same draws on every device
+        draws = [torch.randn(mu.shape[1:], generator=g, device=CPU) for g in self._noise]
+        eps = torch.stack(draws).to(self.device)
         u = mu + std * eps
         gaussian = -0.5 * (eps**2) - torch.log(std) - 0.5 * math.log(2 * math.pi)
         action = torch.tanh(u)
@@ -117,13 +126,13 @@ class BatchSAC:
         else:
             with torch.no_grad():
                 action = self._policy(self._current.unsqueeze(1)).action
-            self._scaled = action.squeeze(1).numpy().astype(np.float64)
+            self._scaled = action.squeeze(1).cpu().numpy().astype(np.float64)
         return unscale(self._scaled)
 
     def learn(
         self, obs: np.ndarray, reward: np.ndarray, terminated: np.ndarray, truncated: np.ndarray
     ) -> None:
-        next_input = copied(obs)
+        next_input = copied(obs, self.device)
         self.memory.add(self._current, self._scaled, reward, terminated, next_input)
         self._current = next_input
         p = self.params
@@ -166,7 +175,8 @@ class BatchSAC:
         if not torch.isfinite((alpha * pi.log_prob - q_pi).mean(1).sum()):
             raise FloatingPointError("a SAC loss is not finite")
         per_row = torch.full_like(q_pi, 1.0 / rows)  # the loss's gradient at each row
-        at_q = torch.zeros(len(kept), *q_pi.shape).scatter_(0, chosen[None], -per_row[None])
+        at_q = torch.zeros(len(kept), *q_pi.shape, device=self.device)
+        at_q.scatter_(0, chosen[None], -per_row[None])
         at_input = functools.reduce(
             torch.add,
             [
@@ -180,14 +190,14 @@ class BatchSAC:
         at_u = torch.ops.aten.tanh_backward(at_action, pi.action)
         at_std = at_u * pi.eps + (-at_log_prob) / pi.std
         in_range = (pi.log_std >= LOG_STD_MIN).logical_and_(pi.log_std <= LOG_STD_MAX)
-        at_log_std = torch.where(in_range, at_std * pi.std, torch.zeros(()))
+        at_log_std = torch.where(in_range, at_std * pi.std, torch.zeros((), device=self.device))
         # mu's gradient is u's; + 0.0 as autograd's sum of the heads into zeros (-0.0 -> 0.0)
         at_out = torch.cat([at_u, at_log_std], dim=-1) + 0.0
         self.actor.set_gradients(pi.kept, at_out)
         self.actor_opt.step()
 
     def restart(self, b: int, obs: np.ndarray) -> None:
-        self._current[b] = copied(obs)
+        self._current[b] = copied(obs, self.device)
 
     def policy(self, b: int) -> Callable[[np.ndarray], np.ndarray]:
         """tanh of the mean, SB3 SAC's deterministic action."""

@@ -91,11 +91,16 @@ def train_batch(
     on_step: Callable[[int, list[Convergence]], None] | None = None,
     resume: bool = False,
     checkpoint_every_s: float | None = None,
+    device: str = "cpu",
 ) -> list[dict[str, Any]]:
     """Train every run of ``configs`` at once on the fast path; their summaries.
     ``resume``: continue from the batch's checkpoint (:mod:`lkbench.run.batch_state`)
     when it has one, keeping the episodes and curve points finished before it;
-    ``checkpoint_every_s``: None for :func:`lkbench.run.batch_state.checkpoint_interval`."""
+    ``checkpoint_every_s``: None for :func:`lkbench.run.batch_state.checkpoint_interval`;
+    ``device``: where the torch learners (DQN, DDAC, TD3, SAC) compute, ``cuda`` for a
+    GPU (config.json records it; a resumed batch stays where it began). The envs and
+    the exported agents are on the CPU, and a GPU's products round otherwise than the
+    CPU's, so a GPU run is another sample of the algorithm, not the CPU run's bits."""
     check_batch(configs)
     every_s = (
         batch_state.checkpoint_interval() if checkpoint_every_s is None else checkpoint_every_s
@@ -111,7 +116,7 @@ def train_batch(
     recorded = [dataclasses.asdict(c) for c in configs]
     state = batch_state.load(recorded, first.out) if resume else None
     if state is None:
-        state, total = _fresh_state(configs, runs, contestant, recorded)
+        state, total = _fresh_state(configs, runs, contestant, recorded, device)
     else:
         total = int(state.convergences[0].total_steps)
         for run in runs:  # config.json says when the run resumed, as train --resume's
@@ -196,7 +201,11 @@ def curve_evaluation(
 
 
 def _fresh_state(
-    configs: list[TrainConfig], runs: list[RunDir], contestant: Any, recorded: list[dict]
+    configs: list[TrainConfig],
+    runs: list[RunDir],
+    contestant: Any,
+    recorded: list[dict],
+    device: str,
 ) -> tuple[batch_state.BatchState, int]:
     """A batch at its start: the envs reset with their seeds, the runs' config.json
     written, nothing learned; and the budget."""
@@ -206,12 +215,15 @@ def _fresh_state(
     params = contestant.hyperparameters(sc.name, first.hp)
     total = first.steps or params.total_steps
     params = dataclasses.replace(params, total_steps=total)
+    seeds = [c.seed for c in configs]  # the learner first: it checks the device
+    learner = batch_learner(contestant.name, vec.features.names, params, seeds, device)
     for config, run in zip(configs, runs, strict=True):
         run.path.mkdir(parents=True, exist_ok=True)
         run.summary.unlink(missing_ok=True)
-        resolved = resolved_config(config, vec, params, contestant) | {"path": "fast"}
+        resolved = resolved_config(config, vec, params, contestant) | {
+            "path": "fast", "device": device,
+        }  # fmt: skip
         write_json(run.config, resolved | {"run": run_info()})
-    learner = batch_learner(contestant.name, vec.features.names, params, [c.seed for c in configs])
     curves = (
         [CurvePoints(curve_steps(total, first.curve_points), run.curve) for run in runs]
         if first.curve_points
