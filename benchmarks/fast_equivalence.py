@@ -56,7 +56,9 @@ def main() -> None:
     header = ["scenario", "opponents", *(f"{c} (ref / fast)" for c in COLUMNS), "first apart"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for name in args.scenario:
-        for opponents in (True, False):
+        # with the scenario's opponents, then without them (a scenario without any: once)
+        variants = (True, False) if scenario_io.load(name).opponents.count else (True,)
+        for opponents in variants:
             lines.append("| " + " | ".join(compare(name, opponents)) + " |")
             print(lines[-1], flush=True)
     if args.markdown:
