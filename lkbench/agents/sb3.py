@@ -31,6 +31,7 @@ import torch
 from stable_baselines3 import DDPG, DQN, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
@@ -131,6 +132,11 @@ class SB3Agent:
         start_step: int = 0,
         on_boundary: Callable[[], None] | None = None,
     ) -> None:
+        if self.model.tensorboard_log is None:
+            # SB3's own logger for verbose=0 writes nothing but makes an empty
+            # SB3-<date> directory in the temporary directory at every learn(); this
+            # one records the same values (the losses _Bridge checks) and makes none.
+            self.model.set_logger(Logger(folder=None, output_formats=[]))
         # Continuing: SB3 counts from the loaded model's num_timesteps, so its
         # exploration and learning-rate schedules resume where they were.
         self.model.learn(

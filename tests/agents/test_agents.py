@@ -199,3 +199,16 @@ def test_importing_lkbench_changes_nothing_of_the_process():
     env = {k: v for k, v in __import__("os").environ.items() if k not in variables}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_training_an_sb3_agent_leaves_nothing_in_the_temporary_directory(tmp_path, monkeypatch):
+    """SB3's default logger makes an empty SB3-<date> directory in the temporary
+    directory for every learn(), even when it writes nothing (hundreds of them after a
+    suite); lkbench gives the model a logger that writes nowhere instead."""
+    import tempfile
+
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    train(tiny_config("ddac", tmp_path / "run", steps=50))
+    assert list(scratch.iterdir()) == []
