@@ -129,6 +129,9 @@ class Cell:
     """Training ends with the first episode of the learned laps (the suite's key)."""
     path: str = "reference"
     """The simulation path that runs the cell (``reference`` or ``fast``)."""
+    device: str = "cpu"
+    """Where its learner computes: the suite's device for a torch learner on the fast
+    path (a GPU's run is another sample, so the device is part of the id), else cpu."""
     test_tracks: str | None = None
     """The held-out track set the cell is scored on (docs/generalization.md)."""
     test_episodes: int = 1
@@ -180,6 +183,14 @@ def code_identity() -> dict[str, Any]:
         "source_sha256": source_digest(),
         "sensor_convention": SENSOR_CONVENTION,
     }
+
+
+def learner_device(suite: Suite, algo: str) -> str:
+    """The device a cell of ``algo`` trains on: the suite's for the fast path's torch
+    learners; the CPU for the rest (numba learners, the reference path, contestants)."""
+    from lkbench.fast.learners import TORCH_LEARNERS
+
+    return suite.device if suite.path == "fast" and algo in TORCH_LEARNERS else "cpu"
 
 
 def overrides_label(hp: dict[str, Any]) -> str:
@@ -243,6 +254,7 @@ def _cells_of(
                 "hp": hp,
                 "stop_when_learned": suite.stop_when_learned,
                 "path": suite.path,
+                "device": learner_device(suite, contestant.name),
             }
             | ({"contestant_source": contestant.source} if outside else {})
             | held_out

@@ -13,6 +13,7 @@ each algorithm's override sets).
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -54,6 +55,8 @@ CELL_STARTUP_S = 4.0
 
 #: The simulation paths a suite can run on (see ``Suite.path``).
 PATHS = ("reference", "fast")
+#: The devices a fast-path suite's torch learners can name (see ``Suite.device``).
+DEVICE_FORM = re.compile(r"cpu|cuda(:[0-9]+)?")
 
 
 class SuiteError(ProblemsError):
@@ -90,6 +93,9 @@ class Suite:
     path: str = "reference"
     """Which simulation runs the cells: ``reference`` (highway-env and SUMO through
     their APIs, SB3) or ``fast`` (lkbench.fast: batched, compiled)."""
+    device: str = "cpu"
+    """Where the fast path's torch learners (DQN, DDAC, TD3, SAC) compute: ``cpu`` or
+    ``cuda`` (``cuda:N``); the other learners and the reference path use the CPU."""
     test_tracks: str | None = None
     """A set of held-out tracks (``gen-medium[0:50]``) every cell is scored on besides
     its own evaluation (docs/generalization.md); None: none."""
@@ -197,6 +203,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
         stop_when_learned=values.get("stop_when_learned", False),
         reported=values.get("reported", False),
         path=values.get("path", "reference"),
+        device=values.get("device", "cpu"),
         test_tracks=values.get("test_tracks"),
         test_episodes=values.get("test_episodes", 1),
         grip_band=_band(values.get("grip_band")),
@@ -205,13 +212,20 @@ def load_suite(name_or_path: str | Path) -> Suite:
     )
 
 
-def with_path(suite: Suite, path: str | None) -> Suite:
-    """The suite on another simulation path (``lkbench bench --path``); None keeps it."""
-    if path is None:
-        return suite
-    if path not in PATHS:
+def with_path(suite: Suite, path: str | None, device: str | None = None) -> Suite:
+    """The suite on another simulation path or device (``lkbench bench --path
+    --device``); None keeps the suite's."""
+    if path is not None and path not in PATHS:
         raise InputError(f"--path: choose one of {', '.join(PATHS)}, not {path!r}")
-    return dataclasses.replace(suite, path=path)
+    if device is not None and not DEVICE_FORM.fullmatch(device):
+        raise InputError(f"--device: cpu, cuda or cuda:N, not {device!r}")
+    chosen = dataclasses.replace(suite, path=path or suite.path, device=device or suite.device)
+    if chosen.device != "cpu" and chosen.path != "fast":
+        raise InputError(
+            f"device {chosen.device}: only the fast path's learners use a device; the "
+            "reference path trains on the CPU (--path fast)"
+        )
+    return chosen
 
 
 def _as_tuple(value: str | list[str] | None) -> tuple[str, ...]:
@@ -312,6 +326,11 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
             report(key, f"{key} must be true or false")
     if values.get("path", "reference") not in PATHS:
         report("path", f"path must be one of {', '.join(PATHS)}, got {values.get('path')!r}")
+    device = values.get("device", "cpu")
+    if not isinstance(device, str) or not DEVICE_FORM.fullmatch(device):
+        report("device", f"device must be cpu, cuda or cuda:N, got {device!r}")
+    elif device != "cpu" and values.get("path", "reference") != "fast":
+        report("device", "device: only the fast path's learners use a device (path: fast)")
     if isinstance(values.get("description"), dict | list):
         report("description", "description must be text")
 

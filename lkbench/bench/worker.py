@@ -96,7 +96,12 @@ def run_batch(cell_dirs: list[Path]) -> list[dict[str, Any]]:
             log.write(f"trained in a batch of {len(cell_dirs)}: see {cell_dirs[0] / LOG}\n")
     start = time.perf_counter()
     configs = [train_config(c, d) for c, d in zip(cells, cell_dirs, strict=True)]
-    summaries = train_batch(configs, on_step=_Reports(cell_dirs, cells[0]["steps"]), resume=resume)
+    summaries = train_batch(
+        configs,
+        on_step=_Reports(cell_dirs, cells[0]["steps"]),
+        resume=resume,
+        device=cells[0].get("device", "cpu"),
+    )
     return [
         _finish(d, evaluated_record(c, d, s, start))
         for c, d, s in zip(cells, cell_dirs, summaries, strict=True)

@@ -93,6 +93,14 @@ def bench(
             "compiled; docs/fast-path.md); default: the suite's path key."
         ),
     ] = None,
+    device: Annotated[
+        str | None,
+        typer.Option(
+            help="Where the fast path's torch learners (DQN, DDAC, TD3, SAC) compute: cpu "
+            "or cuda[:N] (a GPU: docs/fast-path.md, 'On a GPU'); default: the suite's "
+            "device key, else cpu."
+        ),
+    ] = None,
 ) -> None:
     """Run a benchmark suite: every algorithm x scheme x scenario x seed cell, one
     process each, resumable (finished cells are kept; rerun the same command to go on).
@@ -112,13 +120,18 @@ def bench(
         run_suite,
     )
     from lkbench.bench.suites import load_suite, with_path
+    from lkbench.fast.learners import torch_device
 
     root = Path(results)
     with user_errors():
-        spec = with_path(load_suite(suite), path)
+        spec = with_path(load_suite(suite), path, device)
         if dry_run:
             directory, cells = grid(spec, root)
-    resume = f"lkbench bench --suite {suite} --results {results}"
+        elif executor == "local" and spec.device != "cpu":
+            torch_device(spec.device)  # here, before a cell starts (a Ray node checks its own)
+    resume = f"lkbench bench --suite {suite} --results {results}" + "".join(
+        f" --{flag} {value}" for flag, value in (("path", path), ("device", device)) if value
+    )  # the same cells: --path and --device are part of their ids
     if dry_run:
         _print_grid(directory, cells, workers or os.cpu_count() or 1)
         if markdown:  # the finished cells' table, without running the others

@@ -13,10 +13,18 @@ import pytest
 
 from lkbench.bench.cells import expand, reference_cells
 from lkbench.bench.runner import CellState, jobs_of
-from lkbench.bench.suites import load_suite, with_path
+from lkbench.bench.suites import SuiteError, load_suite, with_path
+from lkbench.core.errors import InputError
 from lkbench.core.jsonio import read_json
 from lkbench.report.publish import write_leaderboards
 from lkbench.testing import run_cli
+
+
+def torch_cuda() -> bool:
+    import torch
+
+    return torch.cuda.is_available()
+
 
 SUITE = """\
 algorithms: [qlearn, dqn-noreplay]
@@ -63,6 +71,7 @@ def test_a_fast_suite_runs_records_and_publishes(tmp_path):
     assert all(len(r["curve"]) == 2 for r in trained)
     assert all(read_json(Path(results / "fast" / r["cell_id"] / "run" / "config.json"))["path"]
                == "fast" for r in trained)  # fmt: skip
+    assert {r["cell"]["device"] for r in trained} == {"cpu"}
     logs = [p.read_text() for p in (results / "fast").glob("*/worker.log")]
     assert sum("trained in a batch of 4" in log for log in logs) == 6  # 2 batches x 3 others
     written = write_leaderboards(results, tmp_path / "boards")
@@ -130,3 +139,72 @@ def _numbers(record: dict) -> tuple:
     timing = {"wall_time_s", "steps_per_s"}
     summary = {k: v for k, v in record.get("summary", {}).items() if k not in timing}
     return summary, record["eval"], record.get("curve")
+
+
+GPU_SUITE = """\
+algorithms: [qlearn, ddac]
+terminations: [none]
+scenarios: [racetrack]
+seeds: [0]
+steps: {qlearn: 100, ddac: 100}
+path: fast
+device: cuda
+"""
+
+
+def test_a_suite_device_goes_to_its_torch_learners_only(tmp_path):
+    path = tmp_path / "gpu.yml"
+    path.write_text(GPU_SUITE)
+    suite = load_suite(path)  # loads on any machine: the device is checked when it runs
+    devices = {c.algo: c.device for c in expand(suite)}
+    assert devices == {"qlearn": "cpu", "ddac": "cuda"}
+    ids = {c.algo: c.cell_id for c in expand(suite)}
+    on_cpu = {c.algo: c.cell_id for c in expand(with_path(suite, None, "cpu"))}
+    assert on_cpu["ddac"] != ids["ddac"]  # the device is in the id
+    assert on_cpu["qlearn"] == ids["qlearn"]  # the same cell: its learner is numba's
+    with pytest.raises(InputError, match="only the fast path's learners"):
+        with_path(suite, "reference")
+    with pytest.raises(InputError, match="--device: cpu, cuda or cuda:N"):
+        with_path(suite, None, "gpu")
+
+
+@pytest.mark.parametrize(
+    ("line", "says"),
+    [("device: gpu", "device must be cpu, cuda or cuda:N"),
+     ("device: cuda\npath: reference", "only the fast path's learners use a device")],
+)  # fmt: skip
+def test_a_suite_device_is_checked_with_its_file_and_line(tmp_path, line, says):
+    path = tmp_path / "bad.yml"
+    path.write_text(GPU_SUITE.replace("path: fast\ndevice: cuda\n", line + "\n"))
+    with pytest.raises(SuiteError) as err:
+        load_suite(path)
+    assert f"{path}:6:" in str(err.value)  # the device key's line
+    assert says in str(err.value)
+
+
+@pytest.mark.skipif(torch_cuda(), reason="this machine has a CUDA GPU")
+def test_a_gpu_suite_on_a_machine_without_one_is_refused_before_it_starts(tmp_path):
+    path = tmp_path / "gpu.yml"
+    path.write_text(GPU_SUITE)
+    results = tmp_path / "results"
+    done = run_cli("bench", "--suite", str(path), "--results", str(results))
+    assert done.returncode == 2
+    assert done.stderr.strip().count("\n") == 0 and "no CUDA GPU" in done.stderr
+    assert not (results / "gpu").exists()
+
+
+@pytest.mark.skipif(torch_cuda(), reason="this machine has a CUDA GPU")
+def test_the_worker_trains_a_batch_on_its_cells_device(tmp_path):
+    """The harness's worker hands the cells' device to the learner: on a machine
+    without a GPU a cuda cell fails there, naming the device."""
+    from lkbench.bench.worker import run_batch
+    from lkbench.core.jsonio import write_json
+
+    path = tmp_path / "gpu.yml"
+    path.write_text(GPU_SUITE)
+    cell = next(c for c in expand(load_suite(path)) if c.algo == "ddac")
+    cell_dir = tmp_path / cell.cell_id
+    cell_dir.mkdir()
+    write_json(cell_dir / "cell.json", cell.as_dict())
+    with pytest.raises(InputError, match="device cuda: this machine has no CUDA GPU"):
+        run_batch([cell_dir])
