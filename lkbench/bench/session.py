@@ -84,6 +84,10 @@ def run_suite(
     :class:`SuiteInterrupted` on Ctrl-C (the finished cells are kept), and
     :class:`lkbench.bench.runner.SuiteLocked` when another harness runs the suite."""
     dirty = check_clean(suite, allow_dirty)
+    if executor == "local" and suite.device != "cpu":
+        from lkbench.fast.learners import torch_device
+
+        torch_device(suite.device)  # here, before any cell starts (a Ray node checks its own)
     cells = expand(suite)
     references = reference_cells(suite)
     directory = suite_directory(results, suite)

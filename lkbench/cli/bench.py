@@ -120,18 +120,16 @@ def bench(
         run_suite,
     )
     from lkbench.bench.suites import load_suite, with_path
-    from lkbench.fast.learners import torch_device
 
     root = Path(results)
     with user_errors():
         spec = with_path(load_suite(suite), path, device)
         if dry_run:
             directory, cells = grid(spec, root)
-        elif executor == "local" and spec.device != "cpu":
-            torch_device(spec.device)  # here, before a cell starts (a Ray node checks its own)
-    resume = f"lkbench bench --suite {suite} --results {results}" + "".join(
-        f" --{flag} {value}" for flag, value in (("path", path), ("device", device)) if value
-    )  # the same cells: --path and --device are part of their ids
+    resume = f"lkbench bench --suite {suite} --results {results}"
+    # the same cells: --path and --device are part of their ids
+    resume += f" --path {path}" if path else ""
+    resume += f" --device {device}" if device else ""
     if dry_run:
         _print_grid(directory, cells, workers or os.cpu_count() or 1)
         if markdown:  # the finished cells' table, without running the others

@@ -61,7 +61,7 @@ def test_suite_errors_name_the_file_and_line(tmp_path):
     with pytest.raises(SuiteError) as info:
         load_suite(bad)
     assert [str(p) for p in info.value.problems] == [f"{bad}:5: unknown key 'stepz'; known: "
-        "algorithms, curve_episodes, curve_points, description, eval_episodes, grip_band, "
+        "algorithms, curve_episodes, curve_points, description, device, eval_episodes, grip_band, "
         "hyperparameters, learned_laps, max_episode_steps, path, reported, reward, scenarios, "
         "seeds, steps, stop_when_learned, terminations, test_episodes, test_grip_band, "
         "test_tracks"]  # fmt: skip
