@@ -27,7 +27,9 @@ from lkbench import scenario as scenario_io
 from lkbench.backends import make_backend
 from lkbench.backends.base import BackendBase
 from lkbench.core.errors import InputError
+from lkbench.fast import highway_traffic
 from lkbench.fast import kernels as k
+from lkbench.fast.highway_traffic import OPP_SIZE
 from lkbench.scenario import Scenario
 from lkbench.task.env import ACTION_HIGH, ACTION_LOW, GRIP_LIMITS, check_band
 from lkbench.task.features import feature_set
@@ -35,6 +37,24 @@ from lkbench.task.rewards import DEFAULT_REWARD, reward_function
 from lkbench.task.sensors import SCRState
 from lkbench.task.termination import termination as termination_scheme
 from lkbench.world.spec import beams_problem
+from lkbench.world.track import Track
+
+
+def edge_spans(track: Track, edge_of_point: Sequence[Any] | None) -> tuple[np.ndarray, ...]:
+    """Per Track point, the start (arc length) and the length of the road edge it lies
+    on: highway-env's opponents see the cars on their own edge only. Without edges
+    (SUMO's networks), one edge of the whole Track."""
+    n = len(track.s)
+    if edge_of_point is None:
+        return np.zeros(n), np.full(n, track.length)
+    starts, lengths = np.zeros(n), np.zeros(n)
+    first = 0
+    for i in range(1, n + 1):
+        if i == n or edge_of_point[i] != edge_of_point[first]:
+            end = track.length if i == n else track.s[i]
+            starts[first:i], lengths[first:i] = track.s[first], end - track.s[first]
+            first = i
+    return starts, lengths
 
 
 class BatchEnv:
@@ -110,8 +130,10 @@ class FastVecEnv(BatchEnv):
         try:
             self.track = backend.track
             self.lanes = backend.lane_count
+            road_track = getattr(backend, "road_track", None)
         finally:
             backend.close()
+        self._edge_of_point = None if road_track is None else road_track.edge_of_point
         self._placement = BackendBase(sc, self.track, self.lanes)
         self._beams_deg = beams_deg
         self._sumo_seed_first = sc.backend == "sumo"  # SumoBackend draws its seed first
@@ -124,9 +146,10 @@ class FastVecEnv(BatchEnv):
         self.steps = np.zeros(n, dtype=np.int64)
         self.damage = np.zeros(n)
         self.contact = np.zeros(n, dtype=np.bool_)
-        self.opp = np.zeros((n, opponents, 3))
+        self.opp = np.zeros((n, opponents, OPP_SIZE))
         self.target = np.zeros((n, opponents))
         self.opp_xy = np.zeros((n, opponents, 3))
+        self.ego_push = np.zeros((n, 2))
         self.scr = np.zeros((n, k.SCR_SIZE))
         self.obs = np.zeros((n, self.features.size), dtype=np.float32)
         self.reward = np.zeros(n)
@@ -144,6 +167,7 @@ class FastVecEnv(BatchEnv):
                     t.points[:, 0], t.points[:, 1], np.roll(t.points, -1, 0)[:, 0] - t.points[:, 0],
                     np.roll(t.points, -1, 0)[:, 1] - t.points[:, 1], t.segment_lengths, t.s,
                     t.headings, t.widths / 2.0, t.curvature, t.is_curve.astype(float),
+                    *edge_spans(t, self._edge_of_point),
                 ]
             )
         )  # fmt: skip
@@ -162,9 +186,13 @@ class FastVecEnv(BatchEnv):
         self._ratios = np.asarray(v.gear_ratios, dtype=float)
         ep = self.scenario.episode
         substeps = ep.simulation_frequency // ep.policy_frequency
+        highway = self._edge_of_point is not None  # highway-env's traffic (kernels)
         self._episode = np.array(
-            [1.0 / ep.simulation_frequency, substeps, v.physics_dt, ep.policy_dt, self.max_steps]
-        )
+            [
+                1.0 / ep.simulation_frequency, substeps, v.physics_dt, ep.policy_dt,
+                self.max_steps, float(highway),
+            ]
+        )  # fmt: skip
         reward = self.reward_fn
         self._task = np.array(
             [
@@ -196,11 +224,16 @@ class FastVecEnv(BatchEnv):
         self.gear[e], self.rpm[e] = start.gear, start.rpm
         for j in range(self.opp.shape[1]):
             s, lane, speed = self._placement.opponent_start(rng, j)
-            self.opp[e, j] = (s, lane, speed)
+            self.opp[e, j] = 0.0
+            self.opp[e, j, [k.OPP_S, k.OPP_LANE, k.OPP_V]] = (s, lane, speed)
             self.target[e, j] = speed
         self.steps[e], self.damage[e], self.contact[e] = 0, 0.0, False
+        self.ego_push[e] = 0.0
         t = self._tr
         k.place_opponents(e, self.opp, t, self._widths, self.track.length, self.lanes, self.opp_xy)
+        if self._edge_of_point is not None:  # highway-env's IDM vehicles, on their lanes
+            highway_traffic.start(e, self.opp, self.opp_xy, t, self._widths, self.track.length,
+                                  self.lanes)  # fmt: skip
         k.sense(e, True, 0.0, self.car, self.gear, self.rpm, self.lap, self.damage, self.opp_xy,
                 t, self._edges, self._first_l, self._first_r, self._n_left, self.track.length,
                 self._beams, self._ux, self._uy, self.scr)  # fmt: skip
@@ -217,7 +250,7 @@ class FastVecEnv(BatchEnv):
             raise ValueError("actions contain NaN or infinity")
         k.step_envs(
             acts, self.car, self.gear, self.rpm, self.lap, self.steps, self.damage, self.contact,
-            self.opp, self.target, self.opp_xy, self._tr, self._widths, self._edges,
+            self.opp, self.target, self.opp_xy, self.ego_push, self._tr, self._widths, self._edges,
             self._first_l, self._first_r, self._n_left, self.track.length, self.lanes,
             self._beams, self._ux, self._uy, self._vehicle, self._pv, self.grips, self._upshift,
             self._ratios, self._episode, self._task, self.scr, self.obs, self.reward, self.cause,

@@ -12,8 +12,12 @@ drives the same trajectory on both (``docs/fast-path.md`` says where they differ
   rangefinders by :func:`lkbench.world.rays.cast_rays`, opponent sectors;
 - rewards and termination schemes, by number (:data:`REWARD_CODES`,
   :class:`lkbench.task.termination.Termination`'s fields);
-- the opponents: IDM followers on the Track's lanes (highway-env's IDM parameters),
-  which keep their lane; contacts by oriented rectangles, counted when they begin.
+- the opponents: on highway-env's roads its IDM vehicles (steered bicycles with MOBIL's
+  lane changes, leaders on their road edge) and its collision response, which pushes
+  both cars apart (:mod:`lkbench.fast.highway_traffic`); on SUMO's networks IDM
+  followers on their lane's centre line (highway-env's IDM parameters for SUMO's
+  Krauss), which keep their lane and move no car at a contact; contacts by oriented
+  rectangles, counted when they begin.
 
 Every array is a batch of N envs (first axis); ``car`` rows are the single-track
 state ``[x, y, yaw, vx, vy, r, wf, wr, ax]``.
@@ -26,6 +30,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from lkbench.fast import highway_traffic
+from lkbench.fast.collisions import CAR_LENGTH, CAR_WIDTH
+from lkbench.fast.geometry import index_at, lane_offset, pose_at, project, wrap_angle
+from lkbench.fast.highway_traffic import OPP_LANE, OPP_S, OPP_V
 from lkbench.world.rays import cast_rays
 from lkbench.world.single_track import integrate
 
@@ -55,94 +63,10 @@ FEATURE_SIZES = (2, 23, 29, 65)
 SENSOR_RANGE = 200.0
 KMH = 3.6
 TRACK_POS_CLIP = 10.0
-CAR_LENGTH, CAR_WIDTH = 5.0, 2.0
 #: highway-env's IDMVehicle: maximum and comfortable accelerations (m/s^2), jam
 #: distance (m, 5 m plus a car length), time headway (s), exponent.
 IDM_ACC_MAX, IDM_COMFORT_ACC, IDM_COMFORT_DEC = 6.0, 3.0, 5.0
 IDM_DISTANCE, IDM_TIME, IDM_DELTA = 10.0, 1.5, 4.0
-
-
-@njit(cache=True, nogil=True)
-def wrap_angle(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-@njit(cache=True, nogil=True)
-def index_at(ts: np.ndarray, length: float, s: float) -> int:
-    """The Track's ``index_at``: the segment containing arc length s."""
-    return int(np.searchsorted(ts, s % length, side="right")) - 1
-
-
-@njit(cache=True, nogil=True)
-def heading_between(psi: np.ndarray, i: int, t: float) -> float:
-    j = i + 1 if i + 1 < psi.shape[0] else 0
-    a = psi[i]
-    return wrap_angle(a + t * wrap_angle(psi[j] - a))
-
-
-@njit(cache=True, nogil=True)
-def pose_at(tx, ty, tdx, tdy, tlen, ts, psi, length, s, r):
-    """The Track's ``pose_at``: (x, y, heading) at arc length s and offset r."""
-    i = index_at(ts, length, s)
-    t = (s % length - ts[i]) / tlen[i]
-    x = tx[i] + t * tdx[i]
-    y = ty[i] + t * tdy[i]
-    h = heading_between(psi, i, t)
-    return x - r * math.sin(h), y + r * math.cos(h), h
-
-
-@njit(cache=True, nogil=True)
-def _dist2(tx, ty, i, x, y):
-    dx = x - tx[i]
-    dy = y - ty[i]
-    return dx * dx + dy * dy
-
-
-@njit(cache=True, nogil=True)
-def project(tx, ty, tdx, tdy, tlen, ts, psi, half, length, x, y, hint):
-    """The Track's ``project`` (hint < 0: the global search): (s, r, k, heading, half)."""
-    n = tx.shape[0]
-    if hint < 0:
-        i = _global_nearest(tx, ty, x, y)
-    else:
-        i = hint % n
-        d = _dist2(tx, ty, i, x, y)
-        for step in (1, -1):
-            while True:
-                j = (i + step) % n
-                dj = _dist2(tx, ty, j, x, y)
-                if dj >= d:
-                    break
-                i, d = j, dj
-        if _dist2(tx, ty, i, x, y) > (3.0 * half[i] + 10.0) ** 2:
-            i = _global_nearest(tx, ty, x, y)
-    best_d2, best_k, best_t, best_r = math.inf, 0, 0.0, 0.0
-    for k in (i - 1 if i > 0 else n - 1, i):
-        dx, dy, seg = tdx[k], tdy[k], tlen[k]
-        px, py = x - tx[k], y - ty[k]
-        t = (px * dx + py * dy) / (seg * seg)
-        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-        ex, ey = px - t * dx, py - t * dy
-        d2 = ex * ex + ey * ey
-        if d2 < best_d2:
-            best_d2, best_k, best_t, best_r = d2, k, t, (dx * py - dy * px) / seg
-    k, t = best_k, best_t
-    s = ts[k] + t * tlen[k]
-    if s >= length:
-        s -= length
-    j = k + 1 if k + 1 < n else 0
-    hw = half[k] + t * (half[j] - half[k])
-    return s, best_r, k, heading_between(psi, k, t), hw
-
-
-@njit(cache=True, nogil=True)
-def _global_nearest(tx, ty, x, y):
-    best, best_d = 0, math.inf
-    for i in range(tx.shape[0]):
-        d = (tx[i] - x) ** 2 + (ty[i] - y) ** 2
-        if d < best_d:
-            best, best_d = i, d
-    return best
 
 
 @njit(cache=True, nogil=True)
@@ -188,13 +112,6 @@ def idm_accel(v, target, gap, leader_v):
         )
         a -= IDM_COMFORT_ACC * (max(star, 0.0) / max(gap, 1e-3)) ** 2
     return max(-IDM_ACC_MAX, min(IDM_ACC_MAX, a))
-
-
-@njit(cache=True, nogil=True)
-def lane_offset(ts, widths, length, lanes, s, lane):
-    """``BackendBase.lane_offset``: the centre of lane ``lane`` at s, left of the axis."""
-    hw = widths[index_at(ts, length, s)] / 2.0
-    return -hw + (lane + 0.5) * (2.0 * hw / lanes)
 
 
 @njit(cache=True, nogil=True)
@@ -291,30 +208,31 @@ def sense(
 
 @njit(cache=True, nogil=True)
 def place_opponents(e, opp, tr, widths, length, lanes, opp_xy):
-    """Opponents' world poses (centre, heading) from their arc length and lane."""
+    """Lane followers' world poses (centre, heading) from their arc length and lane."""
     for j in range(opp.shape[1]):
-        s, lane = opp[e, j, 0], opp[e, j, 1]
+        s, lane = opp[e, j, OPP_S], opp[e, j, OPP_LANE]
         off = lane_offset(tr[5], widths, length, lanes, s, lane)
         x, y, h = pose_at(tr[0], tr[1], tr[2], tr[3], tr[4], tr[5], tr[6], length, s, off)
         opp_xy[e, j, 0], opp_xy[e, j, 1], opp_xy[e, j, 2] = x, y, h
 
 
 @njit(cache=True, nogil=True)
-def move_opponents(e, dt, opp, target, ego_s, ego_lane, ego_v, tr, widths, length, lanes):
-    """One simulation step of IDM followers in their lanes: every acceleration from the
-    same instant (highway-env's act, then step), positions with the old speed."""
+def move_lane_followers(e, dt, opp, target, ego_s, ego_lane, ego_v, tr, widths, length, lanes):
+    """One simulation step of IDM followers on their lane's centre line, each behind the
+    nearest car ahead in its lane anywhere along the Track (SUMO's scenarios): every
+    acceleration from the same instant (act, then step), positions with the old speed."""
     k = opp.shape[1]
     acc = np.empty(k)
     for j in range(k):
-        s, lane, v = opp[e, j, 0], opp[e, j, 1], opp[e, j, 2]
+        s, lane, v = opp[e, j, OPP_S], opp[e, j, OPP_LANE], opp[e, j, OPP_V]
         gap, leader_v = math.inf, 0.0
         for q in range(k + 1):
             if q == j:
                 continue
             if q < k:
-                if opp[e, q, 1] != lane:
+                if opp[e, q, OPP_LANE] != lane:
                     continue
-                qs, qv = opp[e, q, 0], opp[e, q, 2]
+                qs, qv = opp[e, q, OPP_S], opp[e, q, OPP_V]
             else:
                 if ego_lane != lane:
                     continue
@@ -324,11 +242,11 @@ def move_opponents(e, dt, opp, target, ego_s, ego_lane, ego_v, tr, widths, lengt
                 gap, leader_v = ahead, qv
         acc[j] = idm_accel(v, target[e, j], gap, leader_v)
     for j in range(k):
-        s, lane, v = opp[e, j, 0], opp[e, j, 1], opp[e, j, 2]
+        s, lane, v = opp[e, j, OPP_S], opp[e, j, OPP_LANE], opp[e, j, OPP_V]
         off = lane_offset(tr[5], widths, length, lanes, s, lane)
         stretch = 1.0 - tr[8][index_at(tr[5], length, s)] * off  # a lane's arc per axis arc
-        opp[e, j, 0] = (s + v * dt / max(stretch, 0.1)) % length
-        opp[e, j, 2] = max(0.0, v + acc[j] * dt)
+        opp[e, j, OPP_S] = (s + v * dt / max(stretch, 0.1)) % length
+        opp[e, j, OPP_V] = max(0.0, v + acc[j] * dt)
 
 
 @njit(cache=True, nogil=True)
@@ -383,23 +301,28 @@ def encode(code, out, obs):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target, opp_xy, tr,
-              widths, edges, first_l, first_r, n_left, length, lanes, beams, ux, uy, vehicle,
-              pv, grips, upshift, ratios, episode, task, scr, obs, reward, cause):  # fmt: skip
+def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target, opp_xy,
+              ego_push, tr, widths, edges, first_l, first_r, n_left, length, lanes, beams,
+              ux, uy, vehicle, pv, grips, upshift, ratios, episode, task, scr, obs, reward,
+              cause):  # fmt: skip
     """One policy step of every env: actions (N, 3) -> scr, obs, reward, cause.
 
+    ``ego_push``: each ego's push at its next simulation step (x, y);
     ``pv``: idle rpm, wheel radius, final drive, front drive share, off-road grip share;
     ``grips``: each env's tyre grip (mu; an episode's draw from a grip band);
     ``episode``: simulation dt, simulation steps per policy step, physics dt, policy
-    dt, max steps; ``task`` (a row per env): reward code, ending reward (nan: none),
-    out-of-track end, stuck end, stuck grace steps, stuck km/h, out-of-track reward,
-    feature code."""
+    dt, max steps, whether the traffic is highway-env's (1: its leaders and its
+    collision response; 0: SUMO's, leaders along the Track, no response);
+    ``task`` (a row per env): reward code, ending reward (nan: none), out-of-track
+    end, stuck end, stuck grace steps, stuck km/h, out-of-track reward, feature code."""
     sim_dt, substeps, physics_dt, policy_dt, max_steps = (
         episode[0], int(episode[1]), episode[2], episode[3], int(episode[4])
     )  # fmt: skip
+    highway = episode[5] > 0.0  # highway-env's traffic: its leaders, its collision response
     for e in prange(car.shape[0]):
         if cause[e] == PARKED:
             continue
+        seen = np.empty((opp.shape[1], 2))
         steer = min(max(actions[e, 0], -1.0), 1.0)
         accel = min(max(actions[e, 1], 0.0), 1.0)
         brake = min(max(actions[e, 2], 0.0), 1.0)
@@ -410,12 +333,25 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
         half = tr[7][index_at(tr[5], length, ego_s)]
         ego_lane = int((scr[e, TRACK_POS] * half + half) // (2.0 * half / lanes))
         ego_lane = min(max(ego_lane, 0), lanes - 1)
+        if highway:
+            highway_traffic.ego_as_seen(e, car, opp, opp_xy, tr, widths, length, lanes, seen)
         for _ in range(substeps):
-            move_opponents(e, sim_dt, opp, target, ego_s, ego_lane, car[e, 3], tr, widths,
-                           length, lanes)  # fmt: skip
+            if highway:
+                ego = (seen, car[e, 3], car[e, 2])
+                highway_traffic.move(e, sim_dt, opp, target, ego, tr, widths, length, lanes)
+            else:
+                move_lane_followers(e, sim_dt, opp, target, ego_s, ego_lane, car[e, 3], tr,
+                                    widths, length, lanes)  # fmt: skip
             integrate(car[e], steer, accel, brake, sim_dt, physics_dt, grip, off_road, vehicle)
+            car[e, 0] += ego_push[e, 0]  # EgoVehicle.step: the push after the model's step
+            car[e, 1] += ego_push[e, 1]
+            ego_push[e, 0], ego_push[e, 1] = 0.0, 0.0
             gear[e], rpm[e] = shift(car[e], pv, upshift, ratios)
-            place_opponents(e, opp, tr, widths, length, lanes, opp_xy)
+            if highway:
+                highway_traffic.place_all(e, opp, opp_xy)
+                highway_traffic.push_apart(e, car, opp, opp_xy, ego_push, sim_dt)
+            else:
+                place_opponents(e, opp, tr, widths, length, lanes, opp_xy)
             touching = False
             for j in range(opp.shape[1]):
                 near = (opp_xy[e, j, 0] - car[e, 0]) ** 2 + (opp_xy[e, j, 1] - car[e, 1]) ** 2

@@ -2,15 +2,17 @@
 
 Without opponents the two compute the same numbers operation for operation: every
 SCR state, observation, reward and end of an episode is equal, bit for bit. With
-opponents they differ by design (IDM followers that keep their lane against
-highway-env's IDM with lane changes and SUMO's Krauss): docs/fast-path.md. An agent
+opponents they differ by design (IDM followers on the Track's lanes against SUMO's
+Krauss; on highway-env's roads highway-env's controlled bicycles and collision
+response in the Track's frame, without its lane changes): docs/fast-path.md. An agent
 that does not sense the opponents meets the difference only where a contact moves
-its car, which only highway-env's collision response does.
+its car, which only highway-env's collision response does, on both paths.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -159,13 +161,14 @@ def _first_apart(a, b) -> int | None:
     )
 
 
-def test_traffic_moves_the_ego_on_highway_env_alone():
+def test_traffic_moves_the_ego_on_highway_env_roads_only():
     """No reward or scheme reads contacts, so traffic changes a lane-only agent's
     episode only by moving its car. SUMO moves no car at a contact and neither does the
-    fast path: with the opponents, the two paths' episodes are one episode. highway-env's
-    collision response pushes the ego: its episode parts from the same episode without
-    opponents at the first contact, which the fast path, whose episode is the one
-    without opponents, counts and does not answer (docs/fast-path.md)."""
+    fast path on SUMO's scenarios: with the opponents, the two paths' episodes are one
+    episode. highway-env's collision response pushes the ego, on both paths: each
+    episode parts from the same episode without opponents at its first contact, the
+    two contacts come within two steps of each other (the opponents drive within
+    centimetres of each other), and the push spins the car on both."""
     seed, steps = 1_000_001, 1500
     sumo = scenario_io.load("sumo-oval")
     on_sumo, fast = (
@@ -183,5 +186,31 @@ def test_traffic_moves_the_ego_on_highway_env_alone():
             FastEnv(racetrack),
         )
     )
-    assert _first_apart(alone, fast) is None and len(alone) == len(fast)
-    assert _first_apart(pushed, alone) in (_first_contact(pushed), _first_contact(pushed) + 1)
+    on_reference, on_fast = _first_contact(pushed), _first_contact(fast)
+    assert abs(on_reference - on_fast) <= 2
+    assert _first_apart(pushed, alone) in (on_reference, on_reference + 1)
+    assert _first_apart(fast, alone) in (on_fast, on_fast + 1)
+    assert pushed[-1][4]["termination"] == fast[-1][4]["termination"] == "horizontal"
+    assert len(alone) > 1.5 * max(len(pushed), len(fast))
+    assert abs(len(pushed) - len(fast)) < 0.05 * len(pushed)
+
+
+def test_opponents_on_highway_env_roads_drive_as_highway_env_drives_them():
+    """highway-env's IDM vehicles are bicycles steered by its lateral controller, which
+    cuts curves by a few decimetres; the fast path's opponents on highway-env's roads
+    are the same vehicle, measured on the Track instead of highway-env's lanes. With
+    the ego parked, over 40 s (three of racetrack's curves), the two opponents stay
+    within 0.3 m of each other (0.26 m where the Track's polyline has a kink between
+    two road edges) and end within 0.1 m."""
+    reference, fast = LaneKeepingEnv("racetrack"), FastEnv("racetrack")
+    reference.reset(seed=1_000_001)
+    fast.reset(seed=1_000_001)
+    parked = np.array([0.0, 0.0, 1.0], dtype=np.float32)
+    apart = []
+    for _ in range(200):
+        reference.step(parked)
+        fast.step(parked)
+        (rx, ry), (fx, fy, _) = reference.backend.opponents()[0], fast.batch.opp_xy[0, 0]
+        apart.append(math.hypot(rx - fx, ry - fy))
+    assert max(apart) < 0.3 and apart[-1] < 0.1
+    reference.close()
