@@ -33,7 +33,17 @@ from numba import njit, prange
 from lkbench.fast import highway_traffic
 from lkbench.fast.collisions import CAR_LENGTH, CAR_WIDTH
 from lkbench.fast.geometry import index_at, lane_offset, pose_at, project, wrap_angle
-from lkbench.fast.highway_traffic import OPP_LANE, OPP_S, OPP_V
+from lkbench.fast.highway_traffic import (
+    ACC_MAX,
+    COMFORT_ACC,
+    COMFORT_DEC,
+    DELTA,
+    DISTANCE_WANTED,
+    OPP_LANE,
+    OPP_S,
+    OPP_V,
+    TIME_WANTED,
+)
 from lkbench.world.rays import cast_rays
 from lkbench.world.single_track import integrate
 
@@ -63,10 +73,6 @@ FEATURE_SIZES = (2, 23, 29, 65)
 SENSOR_RANGE = 200.0
 KMH = 3.6
 TRACK_POS_CLIP = 10.0
-#: highway-env's IDMVehicle: maximum and comfortable accelerations (m/s^2), jam
-#: distance (m, 5 m plus a car length), time headway (s), exponent.
-IDM_ACC_MAX, IDM_COMFORT_ACC, IDM_COMFORT_DEC = 6.0, 3.0, 5.0
-IDM_DISTANCE, IDM_TIME, IDM_DELTA = 10.0, 1.5, 4.0
 
 
 @njit(cache=True, nogil=True)
@@ -102,16 +108,19 @@ def rectangles_overlap(ax, ay, ah, bx, by, bh):
 
 @njit(cache=True, nogil=True)
 def idm_accel(v, target, gap, leader_v):
-    """highway-env's IDM acceleration behind a leader ``gap`` m ahead (inf: none)."""
-    a = IDM_COMFORT_ACC * (1.0 - (max(v, 0.0) / max(target, 1e-3)) ** IDM_DELTA)
+    """The lane followers' IDM acceleration behind a leader ``gap`` m ahead (inf: none):
+    highway-env's parameters, clipped, with small floors for the target and the gap
+    (``highway_traffic.acceleration`` is highway-env's own, for its roads; this one
+    stands in for SUMO's Krauss and is kept as the committed SUMO records ran it)."""
+    a = COMFORT_ACC * (1.0 - (max(v, 0.0) / max(target, 1e-3)) ** DELTA)
     if gap < math.inf:
         star = (
-            IDM_DISTANCE
-            + v * IDM_TIME
-            + v * (v - leader_v) / (2.0 * math.sqrt(IDM_COMFORT_ACC * IDM_COMFORT_DEC))
+            DISTANCE_WANTED
+            + v * TIME_WANTED
+            + v * (v - leader_v) / (2.0 * math.sqrt(COMFORT_ACC * COMFORT_DEC))
         )
-        a -= IDM_COMFORT_ACC * (max(star, 0.0) / max(gap, 1e-3)) ** 2
-    return max(-IDM_ACC_MAX, min(IDM_ACC_MAX, a))
+        a -= COMFORT_ACC * (max(star, 0.0) / max(gap, 1e-3)) ** 2
+    return max(-ACC_MAX, min(ACC_MAX, a))
 
 
 @njit(cache=True, nogil=True)
