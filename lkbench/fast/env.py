@@ -150,6 +150,7 @@ class FastVecEnv(BatchEnv):
         self.target = np.zeros((n, opponents))
         self.opp_xy = np.zeros((n, opponents, 3))
         self.ego_push = np.zeros((n, 2))
+        self._ego_seen = np.zeros((n, opponents, 2))
         self.scr = np.zeros((n, k.SCR_SIZE))
         self.obs = np.zeros((n, self.features.size), dtype=np.float32)
         self.reward = np.zeros(n)
@@ -250,7 +251,8 @@ class FastVecEnv(BatchEnv):
             raise ValueError("actions contain NaN or infinity")
         k.step_envs(
             acts, self.car, self.gear, self.rpm, self.lap, self.steps, self.damage, self.contact,
-            self.opp, self.target, self.opp_xy, self.ego_push, self._tr, self._widths, self._edges,
+            self.opp, self.target, self.opp_xy, self.ego_push, self._ego_seen,
+            self._tr, self._widths, self._edges,
             self._first_l, self._first_r, self._n_left, self.track.length, self.lanes,
             self._beams, self._ux, self._uy, self._vehicle, self._pv, self.grips, self._upshift,
             self._ratios, self._episode, self._task, self.scr, self.obs, self.reward, self.cause,

@@ -84,7 +84,7 @@ def place_all(e, opp, opp_xy):
 
 
 @njit(cache=True, nogil=True)
-def ego_as_seen(e, car, opp, opp_xy, tr, widths, length, lanes, seen):
+def ego_as_seen(e, car, opp, opp_xy, tr, widths, length, seen):
     """Where each opponent sees the ego (``seen``: a row per opponent, arc length and
     offset from the axis): its projection by a walk from the opponent's place; nan
     when the ego is farther from the opponent than the opponent's road edge is long
@@ -101,7 +101,7 @@ def ego_as_seen(e, car, opp, opp_xy, tr, widths, length, lanes, seen):
 
 
 @njit(cache=True, nogil=True)
-def place(e, q, j, opp, ego, tr, widths, length, lanes):
+def place(e, q, j, opp, ego):
     """Car q's (arc length, offset from the axis, speed, heading) as opponent j sees
     it; ``ego``: the rows of :func:`ego_as_seen`, then the ego's speed and heading."""
     if q == opp.shape[1]:
@@ -127,7 +127,7 @@ def neighbours(e, j, lane, opp, ego, tr, widths, length, lanes):
     for q in range(opp.shape[1] + 1):
         if q == j:
             continue
-        qs, qr, _, _ = place(e, q, j, opp, ego, tr, widths, length, lanes)
+        qs, qr, _, _ = place(e, q, j, opp, ego)
         along = along_edge(qs, start, length)
         if abs(qr - centre) > reach or not (-CAR_LENGTH <= along < edge_length + CAR_LENGTH):
             continue
@@ -145,6 +145,12 @@ def along_edge(s: float, start: float, length: float) -> float:
 
 
 @njit(cache=True, nogil=True)
+def ahead(s_from: float, s_to: float, length: float) -> float:
+    """Arc length from s_from forward to s_to, -length/2 .. length/2 (a lap wrapped)."""
+    return (s_to - s_from + length / 2) % length - length / 2
+
+
+@njit(cache=True, nogil=True)
 def desired_gap(v: float, heading: float, front_v: float, front_heading: float) -> float:
     """``IDMVehicle.desired_gap`` of a car behind another (the speed difference is the
     two velocities projected on the follower's heading)."""
@@ -153,19 +159,19 @@ def desired_gap(v: float, heading: float, front_v: float, front_heading: float) 
 
 
 @njit(cache=True, nogil=True)
-def acceleration(e, j, x, front, opp, target, ego, tr, widths, length, lanes):
+def acceleration(e, j, x, front, opp, target, ego, length):
     """``IDMVehicle.acceleration`` of car x behind car ``front`` (NO_CAR: none) as
     opponent j sees them, not clipped: 0 for no car; the ego's target speed is 0 (it
     has none)."""
     k = opp.shape[1]
     if x == NO_CAR:
         return 0.0
-    xs, _, v, heading = place(e, x, j, opp, ego, tr, widths, length, lanes)
+    xs, _, v, heading = place(e, x, j, opp, ego)
     wanted = min(max(target[e, x], 0.0), LANE_SPEED_LIMIT) if x < k else 0.0
     a = COMFORT_ACC * (1.0 - (max(v, 0.0) / abs(not_zero(wanted))) ** DELTA)
     if front != NO_CAR:
-        fs, _, fv, f_heading = place(e, front, j, opp, ego, tr, widths, length, lanes)
-        gap = (fs - xs + length / 2) % length - length / 2
+        fs, _, fv, f_heading = place(e, front, j, opp, ego)
+        gap = ahead(xs, fs, length)
         a -= COMFORT_ACC * (desired_gap(v, heading, fv, f_heading) / not_zero(gap)) ** 2
     return a
 
@@ -174,7 +180,7 @@ def acceleration(e, j, x, front, opp, target, ego, tr, widths, length, lanes):
 def mobil(e, j, lane, opp, target, ego, tr, widths, length, lanes):
     """``IDMVehicle.mobil``: whether opponent j should change to ``lane``."""
     new_front, new_rear = neighbours(e, j, lane, opp, ego, tr, widths, length, lanes)
-    args = (opp, target, ego, tr, widths, length, lanes)
+    args = (opp, target, ego, length)
     if acceleration(e, j, new_rear, j, *args) < -MAX_BRAKING_IMPOSED:
         return False
     old_front, _ = neighbours(e, j, int(opp[e, j, OPP_LANE]), opp, ego, tr, widths, length, lanes)
@@ -191,15 +197,15 @@ def change_lane_policy(e, j, opp, target, ego, tr, widths, length, lanes):
     s = opp[e, j, OPP_S]
     if lane != goal:
         edge = tr[10][index_at(tr[5], length, s)]
+        xs, _, v, heading = place(e, j, j, opp, ego)
         for q in range(opp.shape[1]):
             same_edge = tr[10][index_at(tr[5], length, opp[e, q, OPP_S])] == edge
             if q == j or not same_edge or opp[e, q, OPP_TARGET] != goal:
                 continue
             if opp[e, q, OPP_LANE] == goal:
                 continue
-            xs, _, v, heading = place(e, j, j, opp, ego, tr, widths, length, lanes)
-            qs, _, qv, q_heading = place(e, q, j, opp, ego, tr, widths, length, lanes)
-            d = (qs - xs + length / 2) % length - length / 2
+            qs, _, qv, q_heading = place(e, q, j, opp, ego)
+            d = ahead(xs, qs, length)
             if 0 < d < desired_gap(v, heading, qv, q_heading):
                 opp[e, j, OPP_TARGET] = lane
                 break
@@ -219,12 +225,12 @@ def act(e, j, opp, target, ego, tr, widths, length, lanes):
     """``IDMVehicle.act`` of opponent j: (steering angle, acceleration)."""
     change_lane_policy(e, j, opp, target, ego, tr, widths, length, lanes)
     lane, goal = int(opp[e, j, OPP_LANE]), int(opp[e, j, OPP_TARGET])
-    s, r, v, heading = place(e, j, j, opp, ego, tr, widths, length, lanes)
+    s, r, v, heading = place(e, j, j, opp, ego)
     d_goal = r - lane_offset(tr[5], widths, length, lanes, s, goal)
     later = pose_at(tr[0], tr[1], tr[2], tr[3], tr[4], tr[5], tr[6], length,
                     s + v * TAU_PURSUIT, r)[2]  # fmt: skip
     steer = steering_of(wrap_angle(heading_reference(d_goal, v, later) - heading), v)
-    args = (opp, target, ego, tr, widths, length, lanes)
+    args = (opp, target, ego, length)
     front, _ = neighbours(e, j, lane, opp, ego, tr, widths, length, lanes)
     a = acceleration(e, j, j, front, *args)
     if lane != goal:

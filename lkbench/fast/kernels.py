@@ -311,12 +311,13 @@ def encode(code, out, obs):
 
 @njit(cache=True, nogil=True, parallel=True)
 def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target, opp_xy,
-              ego_push, tr, widths, edges, first_l, first_r, n_left, length, lanes, beams,
+              ego_push, ego_seen, tr, widths, edges, first_l, first_r, n_left, length, lanes, beams,
               ux, uy, vehicle, pv, grips, upshift, ratios, episode, task, scr, obs, reward,
               cause):  # fmt: skip
     """One policy step of every env: actions (N, 3) -> scr, obs, reward, cause.
 
-    ``ego_push``: each ego's push at its next simulation step (x, y);
+    ``ego_push``: each ego's push at its next simulation step (x, y); ``ego_seen``:
+    where each opponent sees its env's ego this policy step (highway_traffic's scratch);
     ``pv``: idle rpm, wheel radius, final drive, front drive share, off-road grip share;
     ``grips``: each env's tyre grip (mu; an episode's draw from a grip band);
     ``episode``: simulation dt, simulation steps per policy step, physics dt, policy
@@ -331,7 +332,6 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
     for e in prange(car.shape[0]):
         if cause[e] == PARKED:
             continue
-        seen = np.empty((opp.shape[1], 2))
         steer = min(max(actions[e, 0], -1.0), 1.0)
         accel = min(max(actions[e, 1], 0.0), 1.0)
         brake = min(max(actions[e, 2], 0.0), 1.0)
@@ -343,10 +343,10 @@ def step_envs(actions, car, gear, rpm, lap, steps, damage, contact, opp, target,
         ego_lane = int((scr[e, TRACK_POS] * half + half) // (2.0 * half / lanes))
         ego_lane = min(max(ego_lane, 0), lanes - 1)
         if highway:
-            highway_traffic.ego_as_seen(e, car, opp, opp_xy, tr, widths, length, lanes, seen)
+            highway_traffic.ego_as_seen(e, car, opp, opp_xy, tr, widths, length, ego_seen[e])
         for _ in range(substeps):
             if highway:
-                ego = (seen, car[e, 3], car[e, 2])
+                ego = (ego_seen[e], car[e, 3], car[e, 2])
                 highway_traffic.move(e, sim_dt, opp, target, ego, tr, widths, length, lanes)
             else:
                 move_lane_followers(e, sim_dt, opp, target, ego_s, ego_lane, car[e, 3], tr,
