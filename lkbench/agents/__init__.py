@@ -23,10 +23,13 @@ def one_thread_per_process() -> None:
     (SAC on the fast path 2-13x slower: benchmarks/thread_trap.py). Call it before
     torch and numba are imported where possible (their environment variables only
     count then); a library already loaded gets its pool set."""
-    os.environ.update(ONE_THREAD)
+    numba = sys.modules.get("numba")
+    environment = dict(ONE_THREAD)
+    if numba is not None:  # its pool's size was read at import: a different value in
+        # the environment makes numba's next compilation raise (it reloads its config)
+        environment["NUMBA_NUM_THREADS"] = str(numba.config.NUMBA_NUM_THREADS)
+        numba.set_num_threads(1)
+    os.environ.update(environment)
     torch = sys.modules.get("torch")
     if torch is not None:
         torch.set_num_threads(1)
-    numba = sys.modules.get("numba")
-    if numba is not None:
-        numba.set_num_threads(1)

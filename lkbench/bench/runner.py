@@ -267,20 +267,23 @@ def batch_key(cell: AnyCell) -> tuple | None:
 
 
 def jobs_of(states: list[CellState]) -> list[list[CellState]]:
-    """The processes to start, in the order of their first cell: a batch of the
-    fast-path cells that share a key, every other cell alone."""
-    jobs: list[list[CellState]] = []
+    """The processes to start: the batches of fast-path cells that share a key, the
+    longest first by their estimates (the last to start is then a short one: the grid
+    once ended on one batch of DQN without replay running alone for 30 minutes), then
+    every other cell alone, in its order."""
     batches: dict[tuple, list[CellState]] = {}
+    alone: list[list[CellState]] = []
     for cs in states:
         key = batch_key(cs.cell)
         if key is None:
-            jobs.append([cs])
-        elif key in batches:
-            batches[key].append(cs)
+            alone.append([cs])
         else:
-            batches[key] = [cs]
-            jobs.append(batches[key])
-    return jobs
+            batches.setdefault(key, []).append(cs)
+
+    def seconds(job: list[CellState]) -> float:
+        return sum(cs.cell.estimate_seconds() for cs in job)
+
+    return sorted(batches.values(), key=seconds, reverse=True) + alone
 
 
 def run_cells(

@@ -43,6 +43,15 @@ STEPS_PER_SECOND = {
 FAST_SPEEDUP = {
     "qlearn": 14.1, "dqn": 11.1, "dqn-noreplay": 36.1, "ddac": 10.4, "td3": 9.2, "sac": 12.0,
 }  # fmt: skip
+#: The fast path's wall seconds per seed and training step over whole cells of the
+#: paper grid (batches of 20 seeds, curve points and evaluations included; the
+#: records of 2183d217), for the algorithms it has: 1.8-3.3x the short budgets' rates
+#: above, which leave out what a whole cell pays besides training. Estimates order a
+#: suite's batches longest first. DQN without replay's replay kernel was vectorized
+#: after those records, so its rate here overstates it.
+FAST_SECONDS_PER_STEP = {
+    "qlearn": 92.1e-6, "dqn": 378.1e-6, "dqn-noreplay": 272.7e-6, "ddac": 628.1e-6,
+}  # fmt: skip
 #: Evaluation steps per second (deterministic actions, no learning) and the fixed
 #: cost of a cell's process (interpreter, torch import, env build).
 EVAL_STEPS_PER_SECOND = 1500.0
@@ -439,6 +448,8 @@ def estimate_cell_seconds(
     learning curve's evaluation episodes, which the fast path runs in batch."""
     train = steps / STEPS_PER_SECOND.get(algo, 250.0)
     evaluation = eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
+    if path == "fast" and algo in FAST_SECONDS_PER_STEP:
+        return steps * FAST_SECONDS_PER_STEP[algo]
     if path == "fast":
         curve = curve_episodes * episode_steps / FAST_CURVE_STEPS_PER_SECOND
         return (CELL_STARTUP_S + train) / FAST_SPEEDUP.get(algo, 1.0) + evaluation + curve

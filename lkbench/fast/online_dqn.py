@@ -63,39 +63,45 @@ def noreplay_learner(
     return BatchDQN(feature_names, params, seeds)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _adam(w, m, v, g, step_size, bc2_sqrt):
     """One Adam step of torch's formula on a row of float32 weights and moments."""
     for j in range(w.shape[0]):
-        mj = m[j] + (1.0 - BETA1) * (g[j] - m[j])
-        vj = BETA2 * v[j] + (1.0 - BETA2) * g[j] * g[j]
+        mj = np.float32(m[j] + (1.0 - BETA1) * (g[j] - m[j]))
+        vj = np.float32(BETA2 * v[j] + (1.0 - BETA2) * g[j] * g[j])
         m[j], v[j] = mj, vj
-        w[j] = w[j] - step_size * m[j] / (math.sqrt(v[j]) / bc2_sqrt + EPS)
+        w[j] = w[j] - step_size * mj / (math.sqrt(vj) / bc2_sqrt + EPS)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _idle_step(w, m, v, step_size, bc2_sqrt):
+    """One Adam step with a zero gradient on a row (``_adam``'s formula); whether it
+    moved a weight. Branch-free over the row, so that the compiler vectorizes it: the
+    replay of idle steps is most of the learner's time."""
+    moved = False
+    for j in range(w.shape[0]):
+        mj = np.float32(m[j] - (1.0 - BETA1) * m[j])
+        vj = np.float32(BETA2 * v[j])
+        m[j], v[j] = mj, vj
+        old = w[j]
+        new = np.float32(old - step_size * mj / (math.sqrt(vj) / bc2_sqrt + EPS))
+        moved |= new != old
+        w[j] = new
+    return moved
 
 
 @njit(cache=True, nogil=True)
 def bring_up(w, m, v, row_step, b, r, t, lr):
     """Row r of agent b's first layer after Adam steps up to t with zero gradients."""
     k = row_step[b, r]
+    wr, mr, vr = w[b, r], m[b, r], v[b, r]
     while k < t:
         k += 1
-        step_size = lr / (1.0 - BETA1**k)
-        bc2_sqrt = math.sqrt(1.0 - BETA2**k)
-        moved = False
-        for j in range(w.shape[2]):
-            m[b, r, j] = m[b, r, j] - (1.0 - BETA1) * m[b, r, j]
-            v[b, r, j] = BETA2 * v[b, r, j]
-            new = np.float32(
-                w[b, r, j] - step_size * m[b, r, j] / (math.sqrt(v[b, r, j]) / bc2_sqrt + EPS)
-            )
-            if new != w[b, r, j]:
-                w[b, r, j] = new
-                moved = True
-        if not moved:
+        if not _idle_step(wr, mr, vr, lr / (1.0 - BETA1**k), math.sqrt(1.0 - BETA2**k)):
             break
     if k < t:  # the rest of the steps move no weight: only the moments decay
-        m[b, r] *= BETA1 ** (t - k)
-        v[b, r] *= BETA2 ** (t - k)
+        mr *= BETA1 ** (t - k)
+        vr *= BETA2 ** (t - k)
     row_step[b, r] = t
 
 
@@ -171,7 +177,7 @@ def train_step(net, moments, target, shared, row_step, t, tiles, actions, reward
     hidden, n_act = w1.shape[2], w2.shape[2]
     rows = np.empty(tiles.shape[1], dtype=np.int64)
     pre, q = np.empty(hidden), np.empty(n_act)
-    g_pre, g_w2 = np.empty(hidden), np.empty((hidden, n_act))
+    g_pre, g_w2 = np.empty(hidden), np.zeros(hidden * n_act, dtype=np.float32)
     g_row, g_col = np.empty(hidden, dtype=np.float32), np.empty(n_act, dtype=np.float32)
     loss = np.empty(tiles.shape[0])
     k = t + 1
@@ -195,22 +201,21 @@ def train_step(net, moments, target, shared, row_step, t, tiles, actions, reward
         norm2 = d * d
         for j in range(hidden):
             h = pre[j] if pre[j] > 0.0 else 0.0
-            for c in range(n_act):
-                g_w2[j, c] = 0.0
-            g_w2[j, a] = h * d
             g_pre[j] = w2[b, j, a] * d if pre[j] > 0.0 else 0.0
-            norm2 += (n + 1) * g_pre[j] * g_pre[j] + g_w2[j, a] * g_w2[j, a]
+            norm2 += (n + 1) * g_pre[j] * g_pre[j] + (h * d) * (h * d)
         scale = min(max_norm / (math.sqrt(norm2) + 1e-6), 1.0)
         for j in range(hidden):  # gradients in float32, as torch's
             g_row[j] = g_pre[j] * scale
+            g_w2[j * n_act + a] = (pre[j] if pre[j] > 0.0 else 0.0) * d * scale
         for i in range(n):
             _adam(w1[b, rows[i]], m1[b, rows[i]], v1[b, rows[i]], g_row, step_size, bc2_sqrt)
             row_step[b, rows[i]] = k
         _adam(b1[b], mb1[b], vb1[b], g_row, step_size, bc2_sqrt)
+        # w2's gradient is zero outside column a: all of w2 in one pass, as one row
+        _adam(w2[b].reshape(-1), mw2[b].reshape(-1), vw2[b].reshape(-1), g_w2, step_size,
+              bc2_sqrt)  # fmt: skip
         for j in range(hidden):
-            for c in range(n_act):
-                g_col[c] = g_w2[j, c] * scale
-            _adam(w2[b, j], mw2[b, j], vw2[b, j], g_col, step_size, bc2_sqrt)
+            g_w2[j * n_act + a] = 0.0
         g_col[:] = 0.0
         g_col[a] = d * scale
         _adam(b2[b], mb2[b], vb2[b], g_col, step_size, bc2_sqrt)

@@ -182,7 +182,8 @@ def test_dqn_observation_must_be_features_or_tiles(tmp_path):
 
 @pytest.mark.slow
 def test_importing_lkbench_changes_nothing_of_the_process():
-    """Threads are set where a training process starts, not at import."""
+    """Threads are set where a training process starts, not at import, and numba
+    compiles after they are set though it was imported before."""
 
     code = (
         "import os, numba, torch; before = torch.get_num_threads(), numba.get_num_threads()\n"
@@ -194,6 +195,8 @@ def test_importing_lkbench_changes_nothing_of_the_process():
         "from lkbench.agents import one_thread_per_process\n"
         "one_thread_per_process()\n"
         "assert (torch.get_num_threads(), numba.get_num_threads()) == (1, 1)\n"
+        "f = numba.njit(lambda x: x + 1)\n"
+        "assert f(1) == 2  # numba still compiles (it rereads its environment to)\n"
     )
     variables = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
     env = {k: v for k, v in __import__("os").environ.items() if k not in variables}

@@ -59,6 +59,17 @@ def test_fast_cells_of_one_algorithm_and_scenario_form_one_job(tmp_path):
     assert {c.cell_id for c in expand(reference)}.isdisjoint({c.cell_id for c in expand(suite)})
 
 
+def test_batches_start_longest_first_then_the_cells_that_run_alone(tmp_path):
+    """On 2 workers a long batch started last runs alone at the end of the suite."""
+    suite = load_suite(_suite(tmp_path))
+    states = [CellState(c, tmp_path / c.cell_id) for c in [*expand(suite), *reference_cells(suite)]]
+    jobs = jobs_of(states)
+    assert [len(job) for job in jobs] == [4, 4, 1, 1]
+    first, second = (sum(cs.cell.estimate_seconds() for cs in job) for job in jobs[:2])
+    assert first > second
+    assert jobs[0][0].cell.algo == "dqn-noreplay"  # listed after qlearn in the suite
+
+
 def test_a_fast_suite_runs_records_and_publishes(tmp_path):
     results = tmp_path / "results"
     done = run_cli("bench", "--suite", str(_suite(tmp_path)), "--results", str(results),
