@@ -3,9 +3,10 @@
 None of the benchmark's agents senses the opponents and no reward or scheme reads
 contacts, so traffic changes an agent's episode only by moving its car: highway-env's
 collision response pushes both cars apart (on the fast path too, since highway-env's
-traffic was ported to it), SUMO moves neither. A lane-only driver (SCR SimpleDriver's
-steering from angle and trackPos, at 70 km/h or ``--kmh``) drives each evaluation seed of a scenario
-on the reference env, on the same env without opponents, and on the fast env; per
+traffic was ported to it), SUMO moves neither. A lane-only driver
+(``lkbench.agents.scripted.LaneOnlyDriver``: SCR SimpleDriver's steering from angle and
+trackPos, at 70 km/h or ``--kmh``) drives each evaluation seed of a scenario on the
+reference env, on the same env without opponents, and on the fast env; per
 seed: the first contact on each path, the first step at which each path's episode
 parts from the episode without opponents, the first step at which the two paths part,
 and each episode's length and end.
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from lkbench import scenario as scenario_io
+from lkbench.agents.scripted import LaneOnlyDriver
 from lkbench.fast.env import FastEnv
 from lkbench.run.evaluation import EVAL_SEED_BASE
 from lkbench.task.env import LaneKeepingEnv
@@ -33,18 +35,13 @@ HEADER = (
 )
 
 
-def lane_only(state, kmh: float) -> np.ndarray:
-    """SCR SimpleDriver's steering, from the lane alone, throttle up to ``kmh``."""
-    steer = float(np.clip((state.angle - 0.5 * state.trackPos) / 0.366, -1.0, 1.0))
-    return np.array([steer, 0.5 if state.speedX < kmh else 0.0, 0.0], dtype=np.float32)
-
-
 def drive(env, seed: int, steps: int, kmh: float) -> list[tuple[np.ndarray, dict]]:
     """(observation, info) of every step of one episode."""
+    driver = LaneOnlyDriver(kmh)
     obs, info = env.reset(seed=seed)
     out = [(obs, info)]
     for _ in range(steps):
-        obs, _, terminated, truncated, info = env.step(lane_only(info["scr"], kmh))
+        obs, _, terminated, truncated, info = env.step(driver.act(obs, info["scr"]))
         out.append((obs, info))
         if terminated or truncated:
             break

@@ -282,6 +282,22 @@ class SimpleDriver:
 
 
 @dataclass
+class LaneOnlyDriver:
+    """SimpleDriver's steering below its sensitivity offset, (angle - 0.5 trackPos)
+    over the steering lock, with the throttle at 0.5 up to ``kmh``: it reads the lane
+    alone, as the benchmark's agents do (feature set ``lane``), and never senses the
+    opponents. Tests and benchmarks drive it into traffic to see what contacts do to
+    a car that does not avoid them."""
+
+    kmh: float = 70.0
+    steer_lock: float = 0.366
+
+    def act(self, observation: np.ndarray, state: SCRState) -> np.ndarray:
+        steer = max(-1.0, min(1.0, (state.angle - 0.5 * state.trackPos) / self.steer_lock))
+        return np.array([steer, 0.5 if state.speedX < self.kmh else 0.0, 0.0], dtype=np.float32)
+
+
+@dataclass
 class RandomPolicy:
     """Random driving: uniform steer and throttle, the brake one step in ten.
 

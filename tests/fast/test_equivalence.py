@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from lkbench import scenario as scenario_io
-from lkbench.agents.scripted import make_policy
+from lkbench.agents.scripted import LaneOnlyDriver, make_policy
 from lkbench.core.errors import InputError
 from lkbench.fast.env import FastEnv, FastVecEnv
 from lkbench.task.env import LaneKeepingEnv
@@ -141,15 +141,6 @@ def test_a_grip_band_draws_the_same_grips_and_drives_the_same(name):
     _assert_same(*runs)
 
 
-class _LaneOnly:
-    """SCR's SimpleDriver steering at 70 km/h, from the lane alone: like the
-    benchmark's agents (feature set ``lane``), it never senses the opponents."""
-
-    def act(self, obs, state) -> np.ndarray:
-        steer = float(np.clip((state.angle - 0.5 * state.trackPos) / 0.366, -1.0, 1.0))
-        return np.array([steer, 0.5 if state.speedX < 70.0 else 0.0, 0.0], dtype=np.float32)
-
-
 def _first_contact(run) -> int:
     return next(k for k, step in enumerate(run) if step[4]["scr"].damage > 0)
 
@@ -172,14 +163,14 @@ def test_traffic_moves_the_ego_on_highway_env_roads_only():
     seed, steps = 1_000_001, 1500
     sumo = scenario_io.load("sumo-oval")
     on_sumo, fast = (
-        _drive(env, _LaneOnly(), seed, steps) for env in (LaneKeepingEnv(sumo), FastEnv(sumo))
+        _drive(env, LaneOnlyDriver(), seed, steps) for env in (LaneKeepingEnv(sumo), FastEnv(sumo))
     )
     _first_contact(on_sumo)  # there is one
     assert len(on_sumo) == len(fast) and _first_apart(on_sumo, fast) is None
     assert [s[1:4] for s in on_sumo] == [s[1:4] for s in fast]
     racetrack = scenario_io.load("racetrack")
     pushed, alone, fast = (
-        _drive(env, _LaneOnly(), seed, steps)
+        _drive(env, LaneOnlyDriver(), seed, steps)
         for env in (
             LaneKeepingEnv(racetrack),
             LaneKeepingEnv(_alone("racetrack")),
