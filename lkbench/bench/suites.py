@@ -446,10 +446,10 @@ def estimate_cell_seconds(
     """A rough wall time of one cell on this kind of machine (for ETAs and --dry-run);
     on the fast path, a cell's share of its batch's time. ``curve_episodes``: the
     learning curve's evaluation episodes, which the fast path runs in batch."""
-    train = steps / STEPS_PER_SECOND.get(algo, 250.0)
-    evaluation = eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
     if path == "fast" and algo in FAST_SECONDS_PER_STEP:
         return steps * FAST_SECONDS_PER_STEP[algo]
+    train = steps / STEPS_PER_SECOND.get(algo, 250.0)
+    evaluation = eval_episodes * episode_steps / EVAL_STEPS_PER_SECOND
     if path == "fast":
         curve = curve_episodes * episode_steps / FAST_CURVE_STEPS_PER_SECOND
         return (CELL_STARTUP_S + train) / FAST_SPEEDUP.get(algo, 1.0) + evaluation + curve

@@ -176,7 +176,7 @@ def train_step(net, moments, target, shared, row_step, t, tiles, actions, reward
     tw1, tb1, tw2, tb2 = target
     hidden, n_act = w1.shape[2], w2.shape[2]
     rows = np.empty(tiles.shape[1], dtype=np.int64)
-    pre, q = np.empty(hidden), np.empty(n_act)
+    pre, relu, q = np.empty(hidden), np.empty(hidden), np.empty(n_act)
     g_pre, g_w2 = np.empty(hidden), np.zeros(hidden * n_act, dtype=np.float32)
     g_row, g_col = np.empty(hidden, dtype=np.float32), np.empty(n_act, dtype=np.float32)
     loss = np.empty(tiles.shape[0])
@@ -200,13 +200,13 @@ def train_step(net, moments, target, shared, row_step, t, tiles, actions, reward
         d = min(max(err, -1.0), 1.0)  # the Huber loss's derivative (a batch of one)
         norm2 = d * d
         for j in range(hidden):
-            h = pre[j] if pre[j] > 0.0 else 0.0
+            relu[j] = pre[j] if pre[j] > 0.0 else 0.0
             g_pre[j] = w2[b, j, a] * d if pre[j] > 0.0 else 0.0
-            norm2 += (n + 1) * g_pre[j] * g_pre[j] + (h * d) * (h * d)
+            norm2 += (n + 1) * g_pre[j] * g_pre[j] + (relu[j] * d) * (relu[j] * d)
         scale = min(max_norm / (math.sqrt(norm2) + 1e-6), 1.0)
         for j in range(hidden):  # gradients in float32, as torch's
             g_row[j] = g_pre[j] * scale
-            g_w2[j * n_act + a] = (pre[j] if pre[j] > 0.0 else 0.0) * d * scale
+            g_w2[j * n_act + a] = relu[j] * d * scale
         for i in range(n):
             _adam(w1[b, rows[i]], m1[b, rows[i]], v1[b, rows[i]], g_row, step_size, bc2_sqrt)
             row_step[b, rows[i]] = k
