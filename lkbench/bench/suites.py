@@ -276,7 +276,7 @@ def _check_values(values: dict[str, Any], base: Path, report) -> None:
     names: dict[str, Mapping[str, object]] = {"terminations": TERMINATIONS}
     for key in _LIST_KEYS:
         items = values[key]
-        if not isinstance(items, list) or not items:
+        if not isinstance(items, list) or not (items or key == "algorithms"):
             report(key, f"{key!r} must be a non-empty list")
             continue
         if len(set(map(repr, items))) != len(items):

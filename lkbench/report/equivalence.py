@@ -22,6 +22,12 @@ from pathlib import Path
 from lkbench.bench.results import Run
 from lkbench.core.errors import InputError
 from lkbench.report.claims import evaluate_claims
+from lkbench.report.driver_equivalence import (
+    TOLERANCES_NOTE,
+    DriverComparison,
+    compare_drivers,
+    drivers_markdown,
+)
 from lkbench.report.leaderboard import SuiteResults, load_suite_results
 from lkbench.report.stats import probability_of_improvement, stratified_bootstrap_ci
 
@@ -106,22 +112,32 @@ class PairComparison:
     comparisons: list[Comparison]
     verdicts: list[tuple[str, str, str | None]]
     """(claim, verdict on the first, verdict on the second or None), the first's order."""
+    drivers: list[DriverComparison]
+    """The scripted drivers of both suites' reference cells, side by side."""
 
 
 def compared(first: SuiteResults, second: SuiteResults) -> PairComparison:
-    """``compare`` and both suites' claims, computed once."""
-    theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
-    verdicts = [(c.claim, c.verdict, theirs.get(c.claim)) for c in evaluate_claims(first.runs)]
-    return PairComparison(first, second, compare(first, second), verdicts)
+    """``compare``, both suites' claims and their scripted drivers, computed once; a
+    pair of the drivers alone (no learning agent) has no claims."""
+    verdicts = []
+    if first.runs and second.runs:
+        theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
+        verdicts = [(c.claim, c.verdict, theirs.get(c.claim)) for c in evaluate_claims(first.runs)]
+    drivers = compare_drivers(first.references, second.references)
+    return PairComparison(first, second, compare(first, second), verdicts, drivers)
 
 
 def markdown(pair: PairComparison) -> str:
-    """The comparison table and the claims' verdicts side by side."""
+    """The comparison table, the claims' verdicts and the scripted drivers side by side
+    (the first two only where the pair has learning agents)."""
 
     def iqm(v: tuple[float, float, float]) -> str:
         return f"{v[0]:.1f} [{v[1]:.1f}, {v[2]:.1f}]"
 
     first, second = pair.first.name, pair.second.name
+    drivers = drivers_markdown(pair.drivers, first, second)
+    if not pair.comparisons:
+        return "\n".join(drivers)
     lines = [
         f"| task | algorithm | measure | {first} | {second} | intervals overlap "
         f"| P({first} > {second}) |",
@@ -136,7 +152,7 @@ def markdown(pair: PairComparison) -> str:
     for claim, verdict, other in pair.verdicts:
         same = "yes" if other == verdict else "**no**"
         lines.append(f"| {claim} | {verdict} | {other or '-'} | {same} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, "", *drivers]) if drivers else "\n".join(lines) + "\n"
 
 
 #: Suites of the fast path and their twins on the reference path: the tuning-seed
@@ -326,11 +342,14 @@ def equivalence_page(pairs: list[PairComparison]) -> str | None:
         "tuning suites that run the same cells on the two paths (seeds 0-4). The rule "
         "(docs/fast-path.md): a suite's fast-path numbers may be reported on tasks where "
         "the intervals overlap, the probabilities are near 0.5 and the claims' verdicts "
-        "agree; where they do not, docs/fast-path.md says why.",
+        "agree; where they do not, docs/fast-path.md says why. " + TOLERANCES_NOTE,
         "",
     ]
     for pair in pairs:
         coverage = f"{len(pair.first.runs)} and {len(pair.second.runs)} cells"
+        if not pair.first.runs and not pair.second.runs:
+            references = (len(pair.first.references), len(pair.second.references))
+            coverage = "the scripted drivers only: {} and {} reference cells".format(*references)
         heading = f"## {pair.first.name} against {pair.second.name} ({coverage})"
         lines += [heading, "", markdown(pair)]
     return "\n".join(lines)

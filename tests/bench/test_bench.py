@@ -46,6 +46,22 @@ def test_bundled_suites_are_the_four_the_readme_names():
     assert set(bundled_suites()) >= {"smoke", "quick", "standard", "paper"}
 
 
+def test_a_suite_without_algorithms_is_its_reference_drivers_only(tmp_path):
+    from lkbench.bench.cells import reference_cells
+
+    text = "algorithms: []\nterminations: [none]\nscenarios: [racetrack, hairpin]\nseeds: [0]\n"
+    suite = load_suite(_write(tmp_path / "drivers.yml", text))
+    assert suite.size == 0 and expand(suite) == []
+    assert [(c.driver, c.scenario) for c in reference_cells(suite)] == [
+        ("centerline", "racetrack"), ("scr-simple", "racetrack"),
+        ("centerline", "hairpin"), ("scr-simple", "hairpin"),
+    ]  # fmt: skip
+    for key in ("terminations", "scenarios", "seeds"):  # these stay required
+        bad = _write(tmp_path / "bad.yml", text.replace(f"{key}: [", f"{key}: [] #["))
+        with pytest.raises(SuiteError, match=f"'{key}' must be a non-empty list"):
+            load_suite(bad)
+
+
 def test_suite_errors_name_the_file_and_line(tmp_path):
     bad = _write(
         tmp_path / "bad.yml",
