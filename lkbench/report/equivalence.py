@@ -119,7 +119,7 @@ class PairComparison:
 def compared(first: SuiteResults, second: SuiteResults) -> PairComparison:
     """``compare``, both suites' claims and their scripted drivers, computed once; a
     pair of the drivers alone (no learning agent) has no claims."""
-    verdicts = []
+    verdicts: list[tuple[str, str, str | None]] = []
     if first.runs and second.runs:
         theirs = {c.claim: c.verdict for c in evaluate_claims(second.runs)}
         verdicts = [(c.claim, c.verdict, theirs.get(c.claim)) for c in evaluate_claims(first.runs)]
