@@ -63,18 +63,10 @@ def env_rate(batch: FastVecEnv, actions: np.ndarray, seconds: float) -> float:
 
 
 def integration_inputs(batch: FastVecEnv) -> tuple[np.ndarray, np.ndarray]:
-    """What the env step hands :func:`integrate`: (simulation dt, simulation steps per
-    policy step, physics dt) and the vehicle's parameter vector, from the scenario."""
-    sc = batch.scenario
-    ep = sc.episode
-    episode = np.array(
-        [
-            1.0 / ep.simulation_frequency,
-            ep.simulation_frequency // ep.policy_frequency,
-            sc.vehicle.physics_dt,
-        ]
-    )
-    return episode, sc.vehicle.vector()
+    """What the env step hands :func:`integrate`: the batch's own episode array (its
+    first three entries: simulation dt, simulation steps per policy step, physics dt)
+    and vehicle vector, as ``FastVecEnv`` compiled them from the scenario."""
+    return batch._episode, batch._vehicle
 
 
 def integrate_rate(batch: FastVecEnv, actions: np.ndarray, seconds: float, window: int) -> float:

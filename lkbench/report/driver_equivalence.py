@@ -69,12 +69,13 @@ class DriverComparison:
         """Every episode's every number the same on both paths."""
         return self.fast["per_episode"] == self.reference["per_episode"]
 
+    def means(self, key: str) -> tuple[float | None, float | None]:
+        """One evaluation mean on each path (None where no episode measured it)."""
+        return self.fast["mean"].get(key), self.reference["mean"].get(key)
+
     @property
     def within(self) -> bool:
-        return all(
-            t.agrees(self.fast["mean"].get(t.key), self.reference["mean"].get(t.key))
-            for t in TOLERANCES
-        )
+        return all(t.agrees(*self.means(t.key)) for t in TOLERANCES)
 
 
 def _by_cell(records: list[dict[str, Any]]) -> dict[tuple[str, str], dict[str, Any]]:
@@ -105,10 +106,7 @@ def drivers_markdown(rows: list[DriverComparison], first: str, second: str) -> l
         "|---|---|" + "---|" * len(TOLERANCES) + "---|---|",
     ]
     for row in rows:
-        cells = " | ".join(
-            t.text(row.fast["mean"].get(t.key), row.reference["mean"].get(t.key))
-            for t in TOLERANCES
-        )
+        cells = " | ".join(t.text(*row.means(t.key)) for t in TOLERANCES)
         lines.append(
             f"| {row.scenario} | {row.driver} | {cells} | {'yes' if row.equal else 'no'} | "
             f"{'yes' if row.within else '**no**'} |"
